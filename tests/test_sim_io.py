@@ -111,6 +111,16 @@ def test_cli_simulate_planar_sheet_and_clamped_tube(tmp_path, capsys):
     assert "completed" in capsys.readouterr().out
 
 
+def test_cli_simulate_free_an_cell_with_the_papers_connectors(tmp_path):
+    """``--ridge-ratio 0``: the free-panel AN cell keeps εy = εx (the closed form), not the tilt branch."""
+    out = tmp_path / "an.csv"
+    assert main(["simulate", "AN", "--cell", "--ridge-ratio", "0", "--increments", "10", "--csv", str(out)]) == 0
+    last = list(csv.reader(out.open()))[-1]
+    assert float(last[3]) > 0.05 and float(last[4]) == pytest.approx(float(last[3]), rel=0.02)
+
+
 def test_cli_reports_bad_input(capsys):
     assert main(["simulate", "NOPE", "--cell"]) == 2
     assert "error" in capsys.readouterr().err
+    assert main(["simulate", "AN", "--cell", "--ridge-ratio", "-1"]) == 2
+    assert "ridge_ratio" in capsys.readouterr().err

@@ -70,6 +70,34 @@ def test_sn_free_panels_have_one_branch():
 
 
 @pytest.mark.parametrize("name", ["AN", "AP"])
+def test_free_panel_an_ap_follow_the_closed_form_with_the_papers_connectors(name):
+    """Panels free out of plane, the default small seed, fold stiffness only between flaps and
+    panels (the paper's FE connectors; an unsprung ridge): AN and AP follow Eq. (3)/(4)."""
+    d = catalogue.get(name)
+    _follows_closed_form(run_cell(d, n_increments=20, ridge_ratio=0.0, theta_end=0.9 * _theta_star(d)), d)
+
+
+@pytest.mark.parametrize("name", ["AN", "AP"])
+def test_with_an_unsprung_ridge_the_free_cell_has_one_stable_branch(name):
+    """The path and the released closed-form branch are the same state, and it is stable."""
+    c = compare_branches(catalogue.get(name), 0.6, ridge_ratio=0.0)
+    assert c.kin_converged and c.kin_min_eig > 0
+    assert c.free_energy == pytest.approx(c.kin_energy, rel=1e-6)
+    assert c.free_eps_y == pytest.approx(c.closed_eps_y, rel=1e-3)
+
+
+def test_ridge_ratio_scales_only_the_ridges():
+    d = catalogue.get("AN")
+    k1, k0 = build(d, "cell").model, build(d, "cell", ridge_ratio=0.25).model
+    ridge = k1.hinge_group == k1.hinge_groups.index("ridge")
+    assert ridge.sum() == 8
+    np.testing.assert_allclose(k0.hinge_k[ridge], 0.25 * k1.hinge_k[ridge], rtol=1e-15)
+    np.testing.assert_array_equal(k0.hinge_k[~ridge], k1.hinge_k[~ridge])
+    with pytest.raises(ValueError, match="ridge_ratio"):
+        build(d, "cell", ridge_ratio=-1.0)
+
+
+@pytest.mark.parametrize("name", ["AN", "AP"])
 def test_free_panel_an_ap_follow_the_closed_form_from_a_prefolded_reference(name):
     """A stress-free reference folded to θ0 = 0.2 min λ (not the default, see docs) keeps free panels flat."""
     d = catalogue.get(name)

@@ -11,6 +11,7 @@ def register(sub) -> None:
     p.add_argument("--circ", type=int, default=4)
     p.add_argument("--no-panels", action="store_true")
     p.add_argument("--fold-k", type=float, default=None, help="connector stiffness k in N mm/rad (3 per fold)")
+    p.add_argument("--ridge-ratio", type=float, default=1.0, help="ridge fold stiffness over the other folds' (default 1)")
     p.add_argument("--modes", type=int, default=4, help="number of modes (default 4)")
     p.add_argument("--vtk", default=None, help="folder for the mode shapes (.vtp)")
     p.set_defaults(func=run)
@@ -29,11 +30,13 @@ def run(args) -> int:
     preset = PETG_NO_PANELS if args.no_panels else PETG_PANELS
     for d in designio.load(args.design):
         if args.tube:
-            km = build(d, "tube", args.axial, args.circ, preset=preset, fold_k=args.fold_k, imperfection=0)
+            km = build(d, "tube", args.axial, args.circ, preset=preset, fold_k=args.fold_k,
+                       ridge_ratio=args.ridge_ratio, imperfection=0)
             prob = Problem.build(km.model, km.bcs + (B.NodalLoad(np.array([km.ref_nodes[1]]), "x", 1.0),))
             unit = "N (end force)"
         else:
-            km = build(d, "cell", preset=preset, fold_k=args.fold_k, imperfection=0)
+            km = build(d, "cell", preset=preset, fold_k=args.fold_k, ridge_ratio=args.ridge_ratio,
+                       imperfection=0)
             prob = Problem.build(km.model, km.bcs + (B.MacroLoad("xx", 1.0),))
             unit = "N (force across the cell)"
         r = linear_buckling(prob, n_modes=args.modes)

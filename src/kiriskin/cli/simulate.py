@@ -15,6 +15,9 @@ def register(sub) -> None:
     p.add_argument("--no-panels", action="store_true", help="no stiffening panels (panels as thin as the folds)")
     p.add_argument("--fold-k", type=float, default=None,
                    help="the paper's connector stiffness k in N mm/rad (3 per fold line); default: calibrated")
+    p.add_argument("--ridge-ratio", type=float, default=1.0,
+                   help="ridge fold stiffness over the other folds' (default 1; 0: the paper's FE, "
+                        "connectors only between pop-ups and panels)")
     p.add_argument("--planar", action="store_true",
                    help="cell/sheet: hold the panels at z = 0 (taped to a surface)")
     p.add_argument("--arc-length", action="store_true",
@@ -40,14 +43,17 @@ def run(args) -> int:
     preset = PETG_NO_PANELS if args.no_panels else PETG_PANELS
     for d in designs:
         if args.cell:
-            r = analysis.run_cell(d, preset=preset, fold_k=args.fold_k, eps_end=args.strain,
+            r = analysis.run_cell(d, preset=preset, fold_k=args.fold_k, ridge_ratio=args.ridge_ratio,
+                                  eps_end=args.strain,
                                   n_increments=args.increments, planar=args.planar,
                                   control="arc-length" if args.arc_length else "displacement")
         elif args.sheet:
             r = analysis.run_sheet(d, args.sheet[0], args.sheet[1], preset=preset, fold_k=args.fold_k,
+                                   ridge_ratio=args.ridge_ratio,
                                    eps_end=args.strain, n_increments=args.increments, planar=args.planar)
         else:
             r = analysis.run_tube(d, n_axial=args.axial, n_circ=args.circ, preset=preset, fold_k=args.fold_k,
+                                  ridge_ratio=args.ridge_ratio,
                                   displacement=args.displacement, n_increments=args.increments, ends=args.ends,
                                   control="arc-length" if args.arc_length else "displacement")
         suffix = "" if len(designs) == 1 else f"_{d.label()}"

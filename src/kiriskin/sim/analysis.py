@@ -127,7 +127,7 @@ def default_theta_end(design: Design, fraction: float = 0.95) -> float | None:
     return fraction * float(s.theta_star)
 
 
-def run_cell(design: Design, *, preset: Preset = PETG_PANELS, fold_k: float | None = None,
+def run_cell(design: Design, *, preset: Preset = PETG_PANELS, fold_k: float | None = None, ridge_ratio: float = 1.0,
              control: Literal["displacement", "arc-length"] = "displacement", eps_end: float | None = None,
              theta_end: float | None = None, n_increments: int = 40, imperfection: float = 0.02,
              planar: bool = False) -> Result:
@@ -146,7 +146,7 @@ def run_cell(design: Design, *, preset: Preset = PETG_PANELS, fold_k: float | No
     """
     if control not in ("displacement", "arc-length"):
         raise bad_value("control", "'displacement' or 'arc-length'", control)
-    km = build(design, "cell", preset=preset, fold_k=fold_k, imperfection=imperfection)
+    km = build(design, "cell", preset=preset, fold_k=fold_k, ridge_ratio=ridge_ratio, imperfection=imperfection)
     if theta_end is None:
         theta_end = default_theta_end(design)
     if eps_end is None:
@@ -213,7 +213,7 @@ def _initial_stiffness(problem: Problem) -> float:
 
 
 def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Preset = PETG_PANELS,
-             fold_k: float | None = None, displacement: float = 20.0, n_increments: int = 40,
+             fold_k: float | None = None, ridge_ratio: float = 1.0, displacement: float = 20.0, n_increments: int = 40,
              imperfection: float = 0.02, ends: Literal["hinged", "clamped"] = "hinged",
              control: Literal["displacement", "arc-length"] = "displacement", noise: float = 0.0,
              noise_seed: int = 0, snap: bool = False, panel_rings: int = 1) -> Result:
@@ -233,7 +233,8 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
     """
     if control not in ("displacement", "arc-length"):
         raise bad_value("control", "'displacement' or 'arc-length'", control)
-    km = build(design, "tube", n_axial, n_circ, preset=preset, fold_k=fold_k, imperfection=imperfection,
+    km = build(design, "tube", n_axial, n_circ, preset=preset, fold_k=fold_k, ridge_ratio=ridge_ratio,
+               imperfection=imperfection,
                ends=ends, noise=noise, noise_seed=noise_seed, panel_rings=panel_rings)
     cap = km.ref_nodes[1]
     problem = Problem.build(km.model, km.bcs + (B.Prescribed(np.array([cap]), "x", 1.0),))
@@ -250,6 +251,7 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
 
 
 def run_sheet(design: Design, n: int, m: int, *, preset: Preset = PETG_PANELS, fold_k: float | None = None,
+              ridge_ratio: float = 1.0,
               eps_end: float | None = None, n_increments: int = 40, imperfection: float = 0.02,
               planar: bool = False) -> Result:
     """``n × m`` sheet with free edges, gripped at the pivots of its end edges.
@@ -262,7 +264,8 @@ def run_sheet(design: Design, n: int, m: int, *, preset: Preset = PETG_PANELS, f
     holds every octagon vertex at z = 0 as in :func:`run_cell` (without it the edge
     panels of a free sheet, held by two hinges only, flop out of plane almost freely).
     """
-    km = build(design, "sheet", n, m, preset=preset, fold_k=fold_k, imperfection=imperfection)
+    km = build(design, "sheet", n, m, preset=preset, fold_k=fold_k, ridge_ratio=ridge_ratio,
+               imperfection=imperfection)
     sets = km.model.node_sets
     left, right = sets["left_pivots"], sets["right_pivots"]
     width = float(km.model.nodes[right, 0].mean() - km.model.nodes[left, 0].mean())
@@ -310,7 +313,7 @@ class BranchComparison:
 
 
 def compare_branches(design: Design, fraction: float = 0.6, *, n_increments: int = 20,
-                     imperfection: float = 0.02) -> BranchComparison:
+                     imperfection: float = 0.02, ridge_ratio: float = 1.0) -> BranchComparison:
     """Energy of the free-panel path against the closed-form branch at ``εx(fraction · θ*)``."""
     import scipy.sparse.linalg as spla
 
@@ -322,8 +325,9 @@ def compare_branches(design: Design, fraction: float = 0.6, *, n_increments: int
         raise bad_value("design", "a design with a mechanism and positive eps_x", design.label())
     cf = closed_form(design, te)
     eps = float(cf.eps_x)
-    free = run_cell(design, eps_end=eps, n_increments=n_increments, imperfection=imperfection)
-    flat = run_cell(design, eps_end=eps, n_increments=n_increments, imperfection=imperfection, planar=True)
+    kw = dict(eps_end=eps, n_increments=n_increments, imperfection=imperfection, ridge_ratio=ridge_ratio)
+    free = run_cell(design, **kw)
+    flat = run_cell(design, **kw, planar=True)
     p, km = free.problem, free.km
     lam = float(free.path.lam[-1])
     # the planar end state in the free problem's unknowns (the free dofs are a superset)

@@ -163,7 +163,7 @@ def _folded(d: Design, keys: list, X: np.ndarray, theta: float) -> np.ndarray:
 
 
 def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, preset: Preset = PETG_PANELS,
-          fold_k: float | None = None, imperfection: float = 0.02,
+          fold_k: float | None = None, ridge_ratio: float = 1.0, imperfection: float = 0.02,
           seed: Literal["auto", "mechanism", "tips"] = "auto",
           fold_limits: tuple[float, float] = KIRIGAMI_FOLD_LIMITS,
           ends: Literal["hinged", "clamped"] = "hinged", noise: float = 0.0, noise_seed: int = 0,
@@ -177,6 +177,12 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
     fold_k : the paper's connector stiffness ``k`` (N·mm/rad; three connectors per fold
         line, i.e. ``3 k / L_F`` per unit length); ``None`` calibrates the folds from the
         substrate (SPEC §8).
+    ridge_ratio : stiffness of every ridge fold (the fold between a hinge's two flaps) over
+        the stiffness it would otherwise get (calibrated or from ``fold_k``). ``1``: all fold
+        lines alike, as the specimen's dotted-cut creases are. The paper's FE puts its
+        connectors "between pop-ups and octagonal panels" only; ``0`` (an unsprung ridge) is
+        that reading. It decides the branch free-panel AN and AP cells take (see
+        ``docs/simulator.md``, *Free-panel AN and AP*).
     imperfection, seed : the stress-free imperfect reference shape. ``"mechanism"``: the
         rigidly folded state (:func:`kiriskin.configuration.configure`) at
         ``θ = imperfection · min λ`` — the shape of the kinematic mode, as the paper seeds
@@ -219,6 +225,12 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         raise bad_value("seed", "'tips' for tubes and designs without a global mechanism", seed)
     if fold_k is not None and not fold_k >= 0:
         raise bad_value("fold_k", "fold_k >= 0 (N mm / rad per connector)", fold_k)
+    try:
+        ridge_ok = bool(np.isfinite(ridge_ratio) and ridge_ratio >= 0)
+    except TypeError:
+        ridge_ok = False
+    if not ridge_ok:
+        raise bad_value("ridge_ratio", "a finite ridge_ratio >= 0", ridge_ratio)
     d = physical_design(design, preset)
     g = cell_geometry(d)
     lat = g.lattice
@@ -421,6 +433,10 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         folds = model.hinge_law == FOLD
         k = model.hinge_k.copy()
         k[folds] = 3.0 * fold_k / model.hinge_length[folds]
+        model = model.with_(hinge_k=k)
+    if ridge_ratio != 1.0:
+        k = model.hinge_k.copy()
+        k[model.hinge_group == HINGE_GROUPS.index("ridge")] *= ridge_ratio
         model = model.with_(hinge_k=k)
     octagons = np.array(octagons, np.int64)
     # boundary node sets (octagon vertices on the outer edges of the sheet)

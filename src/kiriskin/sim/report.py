@@ -175,12 +175,13 @@ def demo_step(out_dir: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []
     cells = {}
-    # free panels for all (the paper's FE setting); AN and AP also with the panels held flat,
-    # the branch that follows the closed form (docs/simulator.md: free AN/AP panels tilt)
-    runs = [(n, n, False) for n in ("SN", "SP", "AN", "AP", "NM")]
-    runs += [(f"{n} planar", f"{n}_planar", True) for n in ("AN", "AP")]
-    for label, stem, planar in runs:
-        r = run_cell(catalogue.get(label.split()[0]), n_increments=20, planar=planar)
+    # free panels for all, every fold line alike; AN and AP also with the paper's FE connectors
+    # (fold stiffness between flaps and panels only, an unsprung ridge), the setting in which
+    # their free panels stay flat (docs/simulator.md, "Free-panel AN and AP")
+    runs = [(n, n, 1.0) for n in ("SN", "SP", "AN", "AP", "NM")]
+    runs += [(f"{n} ridge 0", f"{n}_ridge0", 0.0) for n in ("AN", "AP")]
+    for label, stem, ridge in runs:
+        r = run_cell(catalogue.get(label.split()[0]), n_increments=20, ridge_ratio=ridge)
         cells[label] = r
         files.append(write_csv(out / f"cell_{stem}.csv", r))
         log.info("cell %s: %d increments, completed=%s", label, r.path.n, r.path.completed)
