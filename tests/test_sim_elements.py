@@ -159,19 +159,29 @@ def test_reduced_assembly_and_ordered_factor_equal_the_sparse_products():
         assert np.linalg.norm(x - x_ref) <= 1e-8 * np.linalg.norm(x_ref)
 
 
-@pytest.mark.parametrize("rings", [1, 2, 3])
-def test_panel_plate_mesh_is_a_rigid_triangulated_disk(rings):
-    """``from_panels(rings=r)``: a triangulated disk (Euler: E = 3V - 11 for an octagon,
-    a bending hinge on every interior edge) whose flat tangent has exactly the six
-    rigid-body modes in its null space, and they are the rigid motions."""
-    from kiriskin.sim.model import from_panels
-
+def _octagon(radius=10.0):
     a = np.arange(8) * np.pi / 4 + np.pi / 8
-    X = np.c_[np.cos(a), np.sin(a), np.zeros(8)] * 10.0
-    m = from_panels(X, [list(range(8))], thickness=0.05, E=2200.0, rings=rings)
+    return np.c_[np.cos(a), np.sin(a), np.zeros(8)] * radius
+
+
+def _plate(X, polys, r, t=0.05, E=2200.0, nu=0.38):
+    from kiriskin.sim.model import from_panels
+    from kiriskin.sim.plates import subdivide
+
+    me = subdivide(X, polys, r)
+    return me, from_panels(me.nodes, me.triangles, thickness=t, E=E, nu=nu, parent=me.parent)
+
+
+@pytest.mark.parametrize("r", [1, 2, 3])
+def test_plate_mesh_is_a_rigid_triangulated_disk(r):
+    """A subdivided octagon: a triangulated disk (Euler: E = 3V − 3 − B, B = 8r boundary
+    edges), a plate hinge on every interior edge, and a flat tangent with exactly the six
+    rigid-body modes in its null space, which are the rigid motions."""
+    me, m = _plate(_octagon(), [list(range(8))], r)
     V, E, H = len(m.nodes), len(m.bars), len(m.hinges)
-    assert V == 8 * rings + 1
-    assert E == 3 * V - 11 and H == E - 8
+    assert V == 9 + 16 * (r - 1) + 4 * (r - 1) * (r - 2)  # corners + centre, edge nodes, interior
+    assert len(me.triangles) == 8 * r * r and np.isclose(me.area().sum(), 2 * np.sqrt(2) * 100.0)
+    assert E == 3 * V - 3 - 8 * r and H == E - 8 * r
     K = evaluate(m, Assembler.from_model(m), np.zeros(3 * V)).tangent.toarray()
     w = np.linalg.eigvalsh(K)
     assert np.sum(np.abs(w) < 1e-9 * np.abs(w).max()) == 6
@@ -180,3 +190,68 @@ def test_panel_plate_mesh_is_a_rigid_triangulated_disk(rings):
     rigid += [np.cross(axis, P).ravel() for axis in np.eye(3)]  # infinitesimal rotations
     for v in rigid:
         assert np.linalg.norm(K @ v) <= 1e-9 * np.abs(w).max() * np.linalg.norm(v)
+
+
+def _cylinder_energy_ratio(me, m, R, direction):
+    """Plate-hinge energy of the mesh bent onto a cylinder of radius R across ``direction``,
+    over the plate's ``D A / (2 R²)``."""
+    from kiriskin.sim import calibration as cal
+    from kiriskin.sim.model import PLATE
+
+    sel = m.hinge_law == PLATE
+    c, s = np.cos(direction), np.sin(direction)
+    u = m.nodes[:, 0] * c + m.nodes[:, 1] * s
+    v = -m.nodes[:, 0] * s + m.nodes[:, 1] * c
+    uu = R * np.sin(u / R)
+    Q = np.c_[uu * c - v * s, uu * s + v * c, R * (1 - np.cos(u / R))]
+    dth = dihedral_angle(Q[m.hinges[sel]]) - m.hinge_rest[sel]
+    W = 0.5 * np.sum(m.hinge_k[sel] * m.hinge_length[sel] * dth**2)
+    return W / (0.5 * cal.plate_modulus(2200.0, 0.38, 0.05) * me.area().sum() / R**2)
+
+
+@pytest.mark.parametrize("r", [2, 4, 8])
+def test_plate_hinges_bend_an_equilateral_mesh_like_a_plate(r):
+    """Cylindrical bending of an equilateral triangle cut into r² equilateral triangles: the
+    hinges carry D κ² A / 2 over the interior, ``(1 − 1/r)`` of the whole (Seung–Nelson), in
+    every direction. Tolerance: 1e-3 (the small-angle error at R = 1000 mm)."""
+    X = np.array([[0, 0, 0], [20, 0, 0], [10, 10 * np.sqrt(3), 0]], float)
+    me, m = _plate(X, [[0, 1, 2]], r)
+    for direction in (0.0, 0.3, np.pi / 2):
+        assert _cylinder_energy_ratio(me, m, 1000.0, direction) == pytest.approx(1 - 1 / r, rel=1e-3)
+
+
+def test_plate_hinges_bend_an_octagon_mesh_within_ten_percent():
+    """The octagon's fan triangles are not equilateral: its plate is within 10 % of D κ² A / 2 for
+    r = 4 and 8, the same in every direction (eight-fold symmetry)."""
+    for r in (4, 8):
+        me, m = _plate(_octagon(12.0), [list(range(8))], r)
+        ratios = [_cylinder_energy_ratio(me, m, 300.0, a) for a in (0.0, np.pi / 8, np.pi / 4, 1.0)]
+        assert max(abs(x - 1) for x in ratios) < 0.10
+        assert np.ptp(ratios) < 1e-3
+
+
+def test_plate_mesh_is_conforming_across_shared_edges():
+    """Two polygons sharing an edge share its r − 1 inner nodes; that edge becomes r folds."""
+    from kiriskin.sim.model import FOLD
+
+    X = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0.5, 0]], float) * 10
+    k_line = None
+    for r in (1, 3):
+        me, m = _plate(X, [[0, 1, 2, 3], [1, 4, 2]], r)
+        folds = m.hinges[m.hinge_law == FOLD]
+        assert len(folds) == r
+        k = m.hinge_k[m.hinge_law == FOLD]  # calibrated with the whole fold line's length
+        k_line = k[0] if k_line is None else k_line
+        np.testing.assert_allclose(k, k_line, rtol=1e-12)
+        assert set(folds[:, :2].ravel().tolist()) <= set(np.flatnonzero(
+            np.isclose(me.nodes[:, 0], 10.0)).tolist())  # all on the shared edge x = 10
+        np.testing.assert_allclose(m.hinge_length[m.hinge_law == FOLD].sum(), 10.0)
+
+
+def test_subdivide_rejects_bad_input():
+    from kiriskin.sim.plates import subdivide
+
+    with pytest.raises(ValueError, match="r"):
+        subdivide(_octagon(), [list(range(8))], 0)
+    with pytest.raises(ValueError, match="polygons"):
+        subdivide(_octagon(), [[0, 1, 1]], 2)

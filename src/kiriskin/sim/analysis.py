@@ -216,7 +216,8 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
              fold_k: float | None = None, ridge_ratio: float = 1.0, displacement: float = 20.0, n_increments: int = 40,
              imperfection: float = 0.02, ends: Literal["hinged", "clamped"] = "hinged",
              control: Literal["displacement", "arc-length"] = "displacement", noise: float = 0.0,
-             noise_seed: int = 0, snap: bool = False, panel_rings: int = 1) -> Result:
+             noise_seed: int = 0, snap: bool = False, subdivide: int = 1,
+             section: Literal["polygon", "circle"] = "polygon") -> Result:
     """Tube pulled by ``displacement`` (mm) between its rigid end caps.
 
     ``ends`` (see :func:`kiriskin.sim.kirigami.build`): ``"hinged"`` joins the end
@@ -228,14 +229,14 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
     (Newton only) lets an increment that cannot be followed continuously jump to the
     equilibrium found by descent on the energy (:func:`kiriskin.sim.newton.relax`), as a
     displacement-controlled test does past a limit point. ``noise``: a random
-    out-of-plane imperfection (mm rms, :func:`kiriskin.sim.kirigami.build`); ``panel_rings``
-    meshes the skin's panels as triangulated plates (see there).
+    out-of-plane imperfection (mm rms, :func:`kiriskin.sim.kirigami.build`); ``subdivide``
+    meshes panels and flaps as plates, ``section`` the tube's cross-section (see there).
     """
     if control not in ("displacement", "arc-length"):
         raise bad_value("control", "'displacement' or 'arc-length'", control)
     km = build(design, "tube", n_axial, n_circ, preset=preset, fold_k=fold_k, ridge_ratio=ridge_ratio,
                imperfection=imperfection,
-               ends=ends, noise=noise, noise_seed=noise_seed, panel_rings=panel_rings)
+               ends=ends, noise=noise, noise_seed=noise_seed, subdivide=subdivide, section=section)
     cap = km.ref_nodes[1]
     problem = Problem.build(km.model, km.bcs + (B.Prescribed(np.array([cap]), "x", 1.0),))
     if control == "displacement":

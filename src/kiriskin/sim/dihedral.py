@@ -7,7 +7,8 @@ The MERLIN2 definition (Liu & Paulino 2017; SPEC §8) for hinge ``[p1 p2 p3 p4]`
     m = r_ij × r_kj,  n = r_kj × r_kl
     θ = sgn · acos(m·n / |m||n|),  sgn = sign(n · r_ij)   (sign(0) := +1)
 
-mapped to ``[0, 2π)``; a flat hinge has ``θ = π``.
+mapped to ``[0, 2π)``; a flat hinge has ``θ = π``. It is evaluated as the equal
+``atan2(((m × n)·r_kj)/|r_kj|, m·n)``, accurate near flat and folded hinges.
 
 Gradient: ``∂θ/∂x3 = |r_kj| m / |m|²``, ``∂θ/∂x4 = -|r_kj| n / |n|²`` and, with
 ``a = r_ij·r_kj/|r_kj|²``, ``b = r_kl·r_kj/|r_kj|²``,
@@ -50,23 +51,28 @@ def _vectors(x: np.ndarray):
     return rkj, rij, rkl, np.cross(rij, rkj), np.cross(rkj, rkl)
 
 
-def _angle(rij, m, n) -> np.ndarray:
-    c = np.sum(m * n, axis=1) / np.sqrt(np.sum(m * m, axis=1) * np.sum(n * n, axis=1))
-    s = np.sign(np.sum(n * rij, axis=1))
-    s = np.where(s == 0, 1.0, s)
-    return np.mod(s * np.arccos(np.clip(c, -1.0, 1.0)), 2.0 * np.pi)
+def _angle(rkj, m, n) -> np.ndarray:
+    """The MERLIN2 angle, computed as ``atan2(((m × n)·r_kj)/|r_kj|, m·n)`` mapped to [0, 2π).
+
+    The same angle as ``sgn · acos(m·n / |m||n|)`` (to 1e-11 on random hinges), but accurate
+    to round-off near flat and fully folded hinges, where ``acos`` loses half the digits
+    (an error of ~1e-8 rad that stiff, flat plate hinges turn into a residual Newton cannot
+    reduce).
+    """
+    y = np.sum(np.cross(m, n) * rkj, axis=1) / np.sqrt(np.sum(rkj * rkj, axis=1))
+    return np.mod(np.arctan2(y, np.sum(m * n, axis=1)), 2.0 * np.pi)
 
 
 def dihedral_angle(x: np.ndarray) -> np.ndarray:
     """Dihedral angles (nh,) in ``[0, 2π)`` of hinges with node coordinates ``x`` (nh, 4, 3)."""
     rkj, rij, rkl, m, n = _vectors(x)
-    return _angle(rij, m, n)
+    return _angle(rkj, m, n)
 
 
 def dihedral(x: np.ndarray, *, hessian: bool = True):
     """Angle (nh,), gradient (nh, 12) and Hessian (nh, 12, 12) (or ``None``) of all hinges."""
     rkj, rij, rkl, m, n = _vectors(x)
-    theta = _angle(rij, m, n)
+    theta = _angle(rkj, m, n)
     mm = np.sum(m * m, axis=1)
     nn = np.sum(n * n, axis=1)
     s2 = np.sum(rkj * rkj, axis=1)

@@ -38,6 +38,7 @@ from kiriskin.sim.calibration import PETG_PANELS, Preset, fold_stiffness
 from kiriskin.sim.dihedral import dihedral_angle
 from kiriskin.sim.laws import fold_enhanced_linear
 from kiriskin.sim.model import FOLD, Model, from_panels
+from kiriskin.sim.plates import subdivide as subdivide_polygons
 
 Layout = Literal["cell", "sheet", "tube"]
 #: Octagon vertex indices (of :attr:`CellGeometry.panels`) on each edge of a panel's square.
@@ -125,6 +126,22 @@ def _tube_map(n_faces: int, Ly: float, y0: float):
     return f
 
 
+def _cylinder_map(circumference: float, y0: float):
+    """Map flat (x, y, z) onto the circular tube of that circumference (from ``y = y0``); z outward.
+
+    Turns the same way as :func:`_tube_map`, whose polygon has the same circumference.
+    """
+    R = circumference / (2 * np.pi)
+
+    def f(P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        a = -2 * np.pi * np.mod(P[:, 1] - y0, circumference) / circumference
+        normal = np.stack([np.cos(a), np.sin(a)], axis=1)
+        out = np.column_stack([P[:, 0], (R + P[:, 2:3]) * normal])
+        return out, np.column_stack([np.zeros(len(P)), normal])
+
+    return f
+
+
 def _folded(d: Design, keys: list, X: np.ndarray, theta: float) -> np.ndarray:
     """Positions of every keyed node in the rigidly folded state at ``theta`` (cells and sheets)."""
     from kiriskin.configuration import configure
@@ -167,7 +184,7 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
           seed: Literal["auto", "mechanism", "tips"] = "auto",
           fold_limits: tuple[float, float] = KIRIGAMI_FOLD_LIMITS,
           ends: Literal["hinged", "clamped"] = "hinged", noise: float = 0.0, noise_seed: int = 0,
-          panel_rings: int = 1) -> KirigamiModel:
+          subdivide: int = 1, section: Literal["polygon", "circle"] = "polygon") -> KirigamiModel:
     """Build the model of ``design`` for a layout.
 
     Parameters
@@ -197,10 +214,14 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         which locks their rotation (see ``docs/simulator.md``, *Tube ends*).
     noise, noise_seed : a random out-of-plane imperfection, normal with rms ``noise``
         (mm) along the sheet normal at every node, seeded by ``noise_seed``.
-    panel_rings : ``r > 1`` meshes every skin octagon (not the tube's strips) as a triangulated
-        plate of ``r`` rings with linear plate-bending hinges on its interior edges
-        (:func:`~kiriskin.sim.model.from_panels` ``rings``); the random ``noise`` then moves
-        the inner ring nodes too (along the sheet normal).
+    subdivide : ``r > 1`` meshes every panel and flap as a plate of triangles, ``r`` segments
+        to an edge (:func:`kiriskin.sim.plates.subdivide`; linear plate-bending hinges inside,
+        ``r`` fold hinges along each fold line) — a thin sheet that can buckle, where the
+        default N5B8 panel can only crease along its spokes. Sheets and tubes only; the random
+        ``noise`` then moves every mesh node.
+    section : tubes only. ``"polygon"``: flat faces, the lattice lines at the corners of a
+        regular ``2m``-gon (tubes with panels); ``"circle"``: every node on the circle of the
+        same circumference (tubes without panels are circular, paper Section 5.1).
     fold_limits : limit angles ``θ1 < θ2`` of the enhanced-linear fold law. MERLIN2's
         default 45°/315° would stiffen hinges that legitimately fold flat (the ridge of a
         hinge reaches 360° at ``θ = λ``; AN's and AP's small hinges pass 345° before
@@ -217,6 +238,12 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         raise bad_value("noise", "noise >= 0 (mm, rms out of plane)", noise)
     if ends not in ("hinged", "clamped"):
         raise bad_value("ends", "'hinged' or 'clamped'", ends)
+    if isinstance(subdivide, bool) or not isinstance(subdivide, (int, np.integer)) or subdivide < 1:
+        raise bad_value("subdivide", "an integer >= 1 (segments per edge)", subdivide)
+    if subdivide > 1 and layout == "cell":
+        raise bad_value("subdivide", "1 for a periodic cell (plate meshes: sheets and tubes)", subdivide)
+    if section not in ("polygon", "circle"):
+        raise bad_value("section", "'polygon' or 'circle'", section)
     if seed not in ("auto", "mechanism", "tips"):
         raise bad_value("seed", "one of 'auto', 'mechanism', 'tips'", seed)
     if seed == "auto":
@@ -375,10 +402,15 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         conf = configure(d, theta_seed)
         seed_strain = conf.strains
         lat_ref = np.asarray(conf.lattice, float)
-    normals = np.tile([0.0, 0.0, 1.0], (len(X), 1))
     ref_nodes: tuple[int, ...] = ()
+    mesh = None
+    n_centre0 = len(X)  # the panels' centre nodes follow the keyed nodes, in polygon order
+    if subdivide > 1:  # every panel and flap a plate mesh, conforming across the fold lines
+        mesh = subdivide_polygons(X, polys, subdivide)
+        X = mesh.nodes
+    normals = np.tile([0.0, 0.0, 1.0], (len(X), 1))
     if layout == "tube":
-        tube = _tube_map(2 * m, d.Ly, -d.Ly)
+        tube = _tube_map(2 * m, d.Ly, -d.Ly) if section == "polygon" else _cylinder_map(2 * m * d.Ly, -d.Ly)
         X, normals = tube(X)
         flat = tube(flat)[0]
     if noise:  # random out-of-plane imperfection (a fabricated sheet is never perfect)
@@ -387,21 +419,17 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
     def fold_group(a, b):
         return 0 if a >= n_panel_polys and b >= n_panel_polys else 1
 
-    model = from_panels(X, polys, thickness=np.array(poly_t), E=preset.E, nu=preset.nu,
+    if mesh is None:
+        model_polys, parent, tri_t, tri_group = polys, None, np.array(poly_t), poly_group
+    else:
+        model_polys, parent = mesh.triangles, mesh.parent
+        tri_t, tri_group = np.array(poly_t)[parent], np.array(poly_group)[parent]
+    model = from_panels(X, model_polys, thickness=tri_t, E=preset.E, nu=preset.nu,
                         fold_thickness=preset.substrate, length_scale=preset.length_scale,
-                        panel_group=poly_group, bar_groups=BAR_GROUPS, fold_group=fold_group,
+                        panel_group=tri_group, bar_groups=BAR_GROUPS, fold_group=fold_group,
                         hinge_groups=HINGE_GROUPS, fold_law=partial(fold_enhanced_linear, limits=fold_limits),
-                        rings=np.array([panel_rings if pi in set(skin_polys) else 1 for pi in range(len(polys))]))
-    n_ring0 = len(X) + sum(len(p) > 3 for p in polys)
-    if noise and model.n_nodes > n_ring0:  # inner ring nodes of refined panels: along the sheet normal
-        Xr = model.nodes.copy()
-        nr = (np.tile([0.0, 0.0, 1.0], (len(Xr) - n_ring0, 1)) if layout != "tube"
-              else np.c_[np.zeros(len(Xr) - n_ring0), Xr[n_ring0:, 1:]])
-        nr /= np.linalg.norm(nr, axis=1, keepdims=True)
-        Xr[n_ring0:] += noise * np.random.default_rng(noise_seed + 1).standard_normal(len(nr))[:, None] * nr
-        model = model.with_nodes(Xr)
+                        parent=parent)
     # flap-panel folds across a periodic boundary: the panel's centre as an image in the hinge's frame
-    n_centre0 = len(X)
     centre_of = {pi: n_centre0 + pi for pi in range(n_panel_polys)}  # from_panels adds centres in order
     extra_nodes, extra_h, extra_pairs = [], [], []
     for hi, side, pi, S in flap_attach:
@@ -472,7 +500,9 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
             for name, pick in (("strip_left", lambda x: x < 0), ("strip_right", lambda x: x > 0)):
                 sel = [pi for pi in strip_polys if pick(np.mean(flat[polys[pi], 0]))]
                 node_sets[name] = np.unique(np.concatenate([np.array(polys[pi]) for pi in sel]
-                                                           + [np.array([centre_of[pi] for pi in sel])]))
+                                                           + [np.array([centre_of[pi] for pi in sel])]
+                                                           + ([] if mesh is None else
+                                                              [mesh.triangles[np.isin(mesh.parent, sel)].ravel()])))
             tied = ("strip_left", "strip_right")
         else:
             tied = ("left", "right")

@@ -150,7 +150,8 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
                 bar_groups: tuple[str, ...] = ("bar",), fold_group: Callable | None = None,
                 hinge_groups: tuple[str, ...] = ("fold", "bend"), bar_law: Callable = ogden,
                 fold_law: Callable = fold_enhanced_linear, bend_law: Callable = bend_superlinear,
-                node_sets: Mapping[str, np.ndarray] | None = None, rings=1) -> Model:
+                node_sets: Mapping[str, np.ndarray] | None = None,
+                parent: Sequence[int] | None = None) -> Model:
     """MERLIN2-style model of polygonal panels (N5B8 generalised; see module docstring).
 
     Parameters
@@ -163,15 +164,13 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
     bend_k : panel bending stiffness per length; ``None`` calibrates it (SPEC §8).
     panel_group : per-panel index into ``bar_groups`` for the bars of that panel.
     fold_group : ``f(panel_a, panel_b) -> hinge group`` (default 0, the ``"fold"`` group).
-    rings : scalar or per-panel number of rings (default 1: the N5B8 panel). A polygon with
-        ``rings = r > 1`` is meshed as a triangulated plate: ``r - 1`` inner copies of its
-        outline at ``j / r`` of the spokes (nodes added after all centre nodes), quads between
-        rings split along a diagonal, bar areas of every triangle ``2tS / (ΣL (1 - ν))`` (SPEC
-        §8's triangle rule) summed over the triangles of an edge, and a linear bending hinge on
-        every interior edge with stiffness per length ``2G / (h3 + h4)`` (``G = E t³/12(1-ν²)``,
-        ``h`` the wings' distances to the edge: ``D/h`` of the cylindrical-bending check) instead
-        of the super-linear spoke springs. Its outline edges stay whole, so neighbours and
-        folds are unchanged.
+    parent : for a panel mesh of triangles (:func:`kiriskin.sim.plates.subdivide`), the
+        polygon each triangle comes from. Triangles of one parent form a plate: the edges
+        between them get linear plate-bending hinges of stiffness per length
+        ``2G / (h3 + h4)`` (``G = E t³/12(1-ν²)``, ``h`` the wings' distances to the edge;
+        exact for equilateral meshes, Seung & Nelson 1988) instead of folds. Edges between
+        different parents are folds, calibrated with the length of the whole fold line
+        (the sum of its mesh edges); ``fold_group`` then receives the two parents.
     """
     X = np.asarray(nodes, dtype=float)
     if X.ndim != 2 or X.shape[1] != 3:
@@ -196,12 +195,6 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
         bar_area[key] = bar_area.get(key, 0.0) + area
         bar_grp.setdefault(key, g)
 
-    n_rings = np.broadcast_to(np.asarray(rings, dtype=np.int64), (npan,))
-    if np.any(n_rings < 1):
-        raise bad_value("rings", ">= 1", int(n_rings.min()))
-    ring_base = len(X) + sum(len(p) > 3 for p in polys)  # ring nodes come after every centre
-    ring_nodes: list[np.ndarray] = []
-    plates = []  # (tri nodes (k, 3), panel) of refined panels
     for pi, p in enumerate(polys):
         P = X[p]
         n = len(p)
@@ -217,21 +210,6 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
         c = n_next
         n_next += 1
         new_nodes.append(cent[None])
-        if n_rings[pi] > 1:
-            r = int(n_rings[pi])
-            ids = [np.full(n, c)]
-            for j in range(1, r):
-                ids.append(ring_base + len(ring_nodes) + np.arange(n))
-                ring_nodes.extend(cent + (j / r) * (P - cent))
-            ids.append(p)
-            tris = [(c, ids[1][k], ids[1][(k + 1) % n]) for k in range(n)]
-            for j in range(1, r):
-                a_, b_ = ids[j], ids[j + 1]
-                for k in range(n):
-                    k1 = (k + 1) % n
-                    tris += [(a_[k], b_[k], b_[k1]), (a_[k], b_[k1], a_[k1])]
-            plates.append((np.array(tris, np.int64), pi))
-            continue
         spokes = np.linalg.norm(P - cent, axis=1)
         if n == 4:
             W, H = 0.5 * (lens[0] + lens[2]), 0.5 * (lens[1] + lens[3])
@@ -246,49 +224,41 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
             add_bar(c, i, spoke_area[k], group[pi])
             edge_tris.setdefault(tuple(sorted((i, j))), []).append((pi, c))
             bends.append((c, p[k], p[k - 1], p[(k + 1) % n], pi))
-    if ring_nodes:
-        new_nodes.append(np.array(ring_nodes))
     allX = np.concatenate(new_nodes)
-    plate_h, plate_k = [], []
-    for tris, pi in plates:  # triangulated plates: bars, then bending hinges on interior edges
-        inner: dict[tuple[int, int], list[int]] = {}
-        for tri in tris:
-            Pt = allX[tri]
-            S = 0.5 * np.linalg.norm(np.cross(Pt[1] - Pt[0], Pt[2] - Pt[0]))
-            lt = np.linalg.norm(np.roll(Pt, -1, axis=0) - Pt, axis=1)
-            a = cal.polygon_bar_area(t[pi], nu, S, lt.sum())
-            for k in range(3):
-                i, j = int(tri[k]), int(tri[(k + 1) % 3])
-                add_bar(i, j, a, group[pi])
-                inner.setdefault((min(i, j), max(i, j)), []).append(int(tri[(k + 2) % 3]))
-        G = cal.plate_modulus(E, nu, t[pi])
-        outline = {(min(i, j), max(i, j)) for i, j in zip(polys[pi].tolist(), np.roll(polys[pi], -1).tolist())}
-        for (i, j), opp in inner.items():
-            if (i, j) in outline:
-                edge_tris.setdefault((i, j), []).append((pi, opp[0]))
-                continue
-            e = allX[j] - allX[i]
-            h = [np.linalg.norm(np.cross(allX[o] - allX[i], e)) / np.linalg.norm(e) for o in opp]
-            plate_h.append((i, j, opp[0], opp[1]))
-            plate_k.append(2.0 * G / (h[0] + h[1]))
     bars = np.array(sorted(bar_area), dtype=np.int64).reshape(-1, 2)
     areas = np.array([bar_area[tuple(b)] for b in bars])
     bgroups = np.array([bar_grp[tuple(b)] for b in bars], dtype=np.int64)
 
-    folds, fold_panels = [], []
+    par = None if parent is None else np.asarray(parent, dtype=np.int64)
+    if par is not None and par.shape != (npan,):
+        raise bad_value("parent", f"one parent per panel ({npan})", par.shape)
+    folds, fold_panels, plate_h, plate_k = [], [], [], []
     for (i, j), tris in edge_tris.items():
         if len(tris) > 2:
             raise bad_value(f"edge ({i}, {j})", "shared by at most two panels", len(tris))
-        if len(tris) == 2:
-            folds.append((i, j, tris[0][1], tris[1][1]))
-            fold_panels.append((tris[0][0], tris[1][0]))
+        if len(tris) != 2:
+            continue
+        (pa, oa), (pb, ob) = tris
+        if par is not None and par[pa] == par[pb]:  # inside a plate
+            e = allX[j] - allX[i]
+            h = [np.linalg.norm(np.cross(allX[o] - allX[i], e)) / np.linalg.norm(e) for o in (oa, ob)]
+            plate_h.append((i, j, oa, ob))
+            plate_k.append(2.0 * cal.plate_modulus(E, nu, t[pa]) / (h[0] + h[1]))
+            continue
+        folds.append((i, j, oa, ob))
+        fold_panels.append((pa, pb))
     folds = np.array(folds, dtype=np.int64).reshape(-1, 4)
     fold_panels = np.array(fold_panels, dtype=np.int64).reshape(-1, 2)
     fold_len = np.linalg.norm(allX[folds[:, 1]] - allX[folds[:, 0]], axis=1)
     if fold_k is None:
         tf = (np.minimum(t[fold_panels[:, 0]], t[fold_panels[:, 1]]) if fold_thickness is None
               else np.broadcast_to(np.asarray(fold_thickness, float), (len(folds),)))
-        kf = cal.fold_stiffness(E, nu, tf, fold_len, length_scale) if len(folds) else np.zeros(0)
+        line_len = fold_len
+        if par is not None and len(folds):  # calibrate with the whole fold line, not its mesh edges
+            pp = np.sort(par[fold_panels], axis=1)
+            _, inv = np.unique(pp, axis=0, return_inverse=True)
+            line_len = np.bincount(inv.ravel(), weights=fold_len)[inv.ravel()]
+        kf = cal.fold_stiffness(E, nu, tf, line_len, length_scale) if len(folds) else np.zeros(0)
     else:
         kf = np.broadcast_to(np.asarray(fold_k, dtype=float), (len(folds),))
     bend = np.array([b[:4] for b in bends], dtype=np.int64).reshape(-1, 4)
@@ -302,7 +272,8 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
     plate_len = np.linalg.norm(allX[plate[:, 1]] - allX[plate[:, 0]], axis=1)
     hinges = np.concatenate([folds, bend, plate])
     fgroup = (np.zeros(len(folds), np.int64) if fold_group is None
-              else np.array([fold_group(a, b) for a, b in fold_panels], dtype=np.int64).reshape(-1))
+              else np.array([fold_group(a, b) for a, b in (fold_panels if par is None else par[fold_panels])],
+                            dtype=np.int64).reshape(-1))
     bend_group = hinge_groups.index("bend") if "bend" in hinge_groups else len(hinge_groups) - 1
     return Model(
         nodes=allX, bars=bars, bar_area=areas, bar_modulus=np.full(len(bars), float(E)),

@@ -1,0 +1,130 @@
+"""Conforming triangle meshes of polygonal panels: thin sheets as plates, not N5B8 panels.
+
+:func:`subdivide` splits every polygon into its fan triangles (centre, vᵢ, vᵢ₊₁) — triangles
+stay as they are — and each of those into ``r²`` similar triangles (the barycentric grid of
+``r`` segments a side). The nodes on an edge are keyed by the edge's end nodes, so two
+polygons that share an edge (a fold line) share its ``r − 1`` inner nodes: the mesh is
+conforming across folds, and a fold line becomes ``r`` fold hinges, like the paper's
+connectors spread along each fold line. Unshared edges (cuts) are free boundaries.
+
+Node order: the input nodes, then one centre per polygon of more than three vertices (in
+polygon order, as :func:`kiriskin.sim.model.from_panels` places them), then the edge nodes,
+then the interior nodes. Positions are barycentric interpolations of the input nodes, so a
+mesh of a rigidly folded state lies on its (planar) panels and flaps.
+
+>>> import numpy as np
+>>> X = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0.5, 0]], float)
+>>> m = subdivide(X, [[0, 1, 2, 3], [1, 4, 2]], 2)
+>>> m.triangles.shape, int(m.parent.max()), m.nodes.shape[0]   # 4·4 + 4 triangles
+((20, 3), 1, 16)
+>>> bool(np.isclose(m.area().sum(), 1.0 + 0.5 * 1 * 1))
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kiriskin.errors import bad_value
+
+
+@dataclass(frozen=True)
+class TriMesh:
+    """``nodes`` (N, 3); ``triangles`` (T, 3) node indices; ``parent`` (T,) source polygon;
+    ``n_input`` input nodes; ``centres`` (P,) the centre node of each polygon (−1 for triangles)."""
+
+    nodes: np.ndarray
+    triangles: np.ndarray
+    parent: np.ndarray
+    n_input: int
+    centres: np.ndarray
+
+    def area(self) -> np.ndarray:
+        """Area of every triangle."""
+        P = self.nodes[self.triangles]
+        return 0.5 * np.linalg.norm(np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]), axis=1)
+
+
+def _grid(r: int) -> tuple[np.ndarray, np.ndarray]:
+    """Barycentric grid of a triangle with ``r`` segments a side.
+
+    Returns the integer coordinates ``(i, j)`` of its points (weight of corner 0 is
+    ``r − i − j``, of corner 1 ``i``, of corner 2 ``j``) and its ``r²`` triangles as
+    indices into them, all oriented like the parent triangle.
+    """
+    ij = np.array([(i, j) for j in range(r + 1) for i in range(r + 1 - j)], np.int64)
+    at = {(int(i), int(j)): k for k, (i, j) in enumerate(ij)}
+    tris = []
+    for j in range(r):
+        for i in range(r - j):
+            tris.append((at[i, j], at[i + 1, j], at[i, j + 1]))
+            if i + j + 1 < r:
+                tris.append((at[i + 1, j], at[i + 1, j + 1], at[i, j + 1]))
+    return ij, np.array(tris, np.int64)
+
+
+def subdivide(nodes, polygons, r: int) -> TriMesh:
+    """Conforming mesh of ``polygons`` (convex, vertex index lists) with ``r`` segments per edge.
+
+    ``r = 1`` gives the fan triangles themselves. Fan centres sit at the polygons' area
+    centroids.
+    """
+    from kiriskin.sim.model import _polygon_area_centroid
+
+    X = np.asarray(nodes, dtype=float)
+    if X.ndim != 2 or X.shape[1] != 3:
+        raise bad_value("nodes", "an (N, 3) array", X.shape)
+    if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 1:
+        raise bad_value("r", "an integer >= 1 (segments per edge)", r)
+    r = int(r)
+    polys = [np.asarray(p, dtype=np.int64) for p in polygons]
+    for i, p in enumerate(polys):
+        if len(p) < 3 or len(set(p.tolist())) != len(p):
+            raise bad_value(f"polygons[{i}]", "at least 3 distinct vertices", p.tolist())
+    centres = np.full(len(polys), -1, np.int64)
+    cpos, fans = [], []  # fans: (a, b, c, polygon)
+    for pi, p in enumerate(polys):
+        if len(p) == 3:
+            fans.append((int(p[0]), int(p[1]), int(p[2]), pi))
+            continue
+        centres[pi] = len(X) + len(cpos)
+        cpos.append(_polygon_area_centroid(X[p])[1])
+        fans += [(int(centres[pi]), int(p[k]), int(p[(k + 1) % len(p)]), pi) for k in range(len(p))]
+    Y = np.concatenate([X, np.array(cpos).reshape(-1, 3)])
+    n = len(Y)
+    edge_nodes: dict[tuple[int, int], np.ndarray] = {}
+    t = np.arange(1, r) / r
+    extra = []
+    for a, b, c, _ in fans:  # pass 1: the inner nodes of every edge, once per edge
+        for u, v in ((a, b), (a, c), (b, c)):
+            key = (min(u, v), max(u, v))
+            if key not in edge_nodes:
+                edge_nodes[key] = np.r_[key[0], n + np.arange(r - 1), key[1]]
+                extra.append(Y[key[0]] + t[:, None] * (Y[key[1]] - Y[key[0]]))
+                n += r - 1
+
+    def edge(u: int, v: int) -> np.ndarray:
+        e = edge_nodes[(min(u, v), max(u, v))]
+        return e if u < v else e[::-1]
+
+    ij, sub = _grid(r)
+    i, j = ij[:, 0], ij[:, 1]
+    w0 = r - i - j
+    on01, on02, on12 = j == 0, i == 0, w0 == 0
+    inside = ~(on01 | on02 | on12)
+    n_in = int(inside.sum())
+    tris, interior = [], []
+    for a, b, c, _ in fans:  # pass 2: interior nodes and the small triangles
+        ids = np.empty(len(ij), np.int64)
+        ids[on01] = edge(a, b)[i[on01]]
+        ids[on02] = edge(a, c)[j[on02]]
+        ids[on12] = edge(b, c)[j[on12]]
+        ids[inside] = n + np.arange(n_in)
+        n += n_in
+        interior.append((w0[inside, None] * Y[a] + i[inside, None] * Y[b] + j[inside, None] * Y[c]) / r)
+        tris.append(ids[sub])
+    allX = np.concatenate([Y, *extra, *interior]) if fans else Y
+    parent = np.repeat(np.array([f[3] for f in fans], np.int64), len(sub))
+    return TriMesh(allX, np.concatenate(tris), parent, len(X), centres)
