@@ -5,13 +5,20 @@
 * 4 × 5 SN tube (with panels, ends hinged to the cap strips) pulled to 2 cm, with the force
   where the mechanism ends and at 2 cm (the kinematic limit of 5 cells is 19.25 mm);
 * time per Newton iteration of n × n Miura sheets, n = 5, 10, 20, 40, split into the element
-  kernels, the assembly with the reduction ``Tᵀ K T``, the factorisation and the solve, with the
-  growth exponent of each against the degrees of freedom, and the previous route (full ``K``,
-  sparse products, SuperLU's default COLAMD order) measured in the same run for comparison.
+  kernels, the assembly with the reduction ``Tᵀ K T``, the factorisation and the solve, for three
+  routes measured in the same run (:data:`ROUTES`: the previous SuperLU route as the baseline, the
+  LU as it is now, and the default — CHOLMOD for positive definite tangents when ``cvxopt`` is
+  installed), with the fill, the growth exponent against the degrees of freedom, the ratio to
+  the baseline, the cost of an indefinite tangent (which the Cholesky refuses) and the load
+  average before and after (the machine may be shared: run it more than once).
+
+``--sheets-only`` prints only that table; ``--reps N`` sets the repetitions (median shown).
 """
 
 from __future__ import annotations
 
+import argparse
+import os
 import time
 
 import numpy as np
@@ -23,22 +30,42 @@ from kiriskin.sim.analysis import closed_form, default_theta_end, run_cell, run_
 from kiriskin.sim.kirigami import build
 from kiriskin.sim.miura import miura
 from kiriskin.sim.newton import solve_newton
-from kiriskin.sim.assembly import element_state, evaluate
-from kiriskin.sim.problem import Problem, factorize
+from kiriskin.sim.assembly import element_state
+from kiriskin.sim.ordering import SymmetricLU, cvxopt_module
+from kiriskin.sim.problem import Problem
 
 
-def _best(f, reps: int) -> float:
-    """Median wall time of ``reps`` calls of ``f``."""
+def _time(f, reps: int) -> tuple[float, float]:
+    """Median and best wall time (s) of ``reps`` calls of ``f``."""
     ts = []
     for _ in range(reps):
         t = time.perf_counter()
         f()
         ts.append(time.perf_counter() - t)
-    return float(np.median(ts))
+    return float(np.median(ts)), float(np.min(ts))
 
 
-def per_iteration(n: int, reps: int = 5) -> dict:
-    """Times (s) of the parts of one Newton iteration of an n × n Miura sheet, and its sizes."""
+def _compressed_tangent(p: Problem, eps: float = 1e-3):
+    """An indefinite tangent of the sheet: shrunk by ``eps`` about its first node (compressed bars)."""
+    X = p.model.nodes - p.model.nodes[p.model.node_sets["left"][0]]
+    return p.evaluate(p.dofs.Tu.T @ (-eps * X).ravel(), 0.0).tangent
+
+
+#: The factorisations compared: the route before this benchmark's last change (the order's LU,
+#: ``K`` permuted by slicing: the fixed-pattern gather was never taken), the LU with the gather,
+#: and the default (CHOLMOD's LLᵀ for a positive definite tangent when cvxopt is installed).
+ROUTES = ("baseline", "lu", "auto")
+
+
+def _factor(p: Problem, route: str):
+    if route == "baseline":
+        return lambda K: SymmetricLU(K, p._order["perm"])
+    return lambda K: p.factorize(K, solver=route)
+
+
+def per_iteration(n: int, reps: int = 7) -> dict:
+    """Times (s, median and best of ``reps``) of the parts of one Newton iteration of an n × n
+    Miura sheet for each of :data:`ROUTES`, and its sizes."""
     m = miura(n, n, beta=0.5)
     s = m.node_sets
     bcs = (B.Support(s["left"], "x"), B.Support(s["left"][:1], "yz"), B.Support(s["left"][-1:], "z"),
@@ -50,22 +77,76 @@ def per_iteration(n: int, reps: int = 5) -> dict:
     ev = p.evaluate(q, 1.0)
     p.factorize(ev.tangent)  # the first call orders the pattern (once per problem)
     _, kb, kh = element_state(m, p.assembler, u)
-    lu = p.factorize(ev.tangent)
-    out = dict(dofs=p.n_free, nnz=p.reduced.nnz, fill=lu.nnz)
-    out["kernels"] = _best(lambda: element_state(m, p.assembler, u), reps)  # elements, force
-    out["assembly"] = _best(lambda: p.reduced.matrix(kb, kh), reps)  # T^T K T in one scatter
-    out["evaluate"] = _best(lambda: p.evaluate(q, 1.0), reps)  # kernels + assembly + residual
-    out["factor"] = _best(lambda: p.factorize(ev.tangent), reps)
-    out["solve"] = _best(lambda: lu.solve(ev.residual), reps)
-    out["iteration"] = _best(lambda: p.factorize(p.evaluate(q, 1.0).tangent).solve(ev.residual), reps)
-    # the previous route, for comparison: full K, then T^T K T by sparse products, SuperLU's COLAMD
-    Tu = p.dofs.Tu
-    out["old_assembly"] = _best(lambda: (Tu.T @ evaluate(m, p.assembler, u).tangent @ Tu).tocsc(), reps)
-    out["old_factor"] = _best(lambda: factorize(ev.tangent), max(1, reps // 2))
+    Kc = _compressed_tangent(p)
+    out = dict(dofs=p.n_free, nnz=p.reduced.nnz)
+    out["kernels"] = _time(lambda: element_state(m, p.assembler, u), reps)  # elements, force
+    out["assembly"] = _time(lambda: p.reduced.matrix(kb, kh), reps)  # T^T K T in one scatter
+    out["evaluate"] = _time(lambda: p.evaluate(q, 1.0), reps)  # kernels + assembly + residual
+    for route in ROUTES:
+        fac = _factor(p, route)
+        f = fac(ev.tangent)
+        out[f"{route}_kind"] = type(f).__name__
+        out[f"{route}_fill"] = f.nnz
+        out[f"{route}_factor"] = _time(lambda: fac(ev.tangent), reps)
+        out[f"{route}_solve"] = _time(lambda: f.solve(ev.residual), reps)
+        out[f"{route}_iteration"] = _time(lambda: fac(p.evaluate(q, 1.0).tangent).solve(ev.residual), reps)
+        out[f"{route}_indefinite"] = _time(lambda: fac(Kc), reps)  # a tangent the Cholesky refuses
     return out
 
 
-def main() -> None:
+def _expo(a: float, b: float, ratio: float) -> float:
+    return float(np.log(b / a) / np.log(ratio))
+
+
+def report_sheets(sizes=(5, 10, 20, 40), reps: int = 7) -> list[dict]:
+    """Print the per-iteration table of the Miura sheets (median of ``reps``, ms) and return it."""
+    cvx = cvxopt_module()
+    print(f"Miura n x n sheets, one Newton iteration, median of {reps} (ms); load average before "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores); "
+          f"cvxopt {cvx.__version__ if cvx is not None else 'not installed (auto = lu)'}")
+    print("  split: kernels | assembly (T^T K T) | evaluate (all); then per route: factor | solve |"
+          " iteration (best) [factor of an indefinite tangent]; fill = entries of the factors")
+    rows = []
+    for n in sizes:
+        r = per_iteration(n, reps)
+        rows.append(r)
+        ms = lambda k: 1e3 * r[k][0]  # noqa: E731
+        print(f"  {n:2d} x {n:2d}: {r['dofs']:5d} dofs, K nnz {r['nnz']:7d}: "
+              + " | ".join(f"{ms(k):6.1f}" for k in ("kernels", "assembly", "evaluate")))
+        for route in ROUTES:
+            print(f"      {route:8s} ({r[route + '_kind']:14s} fill {r[route + '_fill']:8d}): "
+                  f"{ms(route + '_factor'):6.1f} | {ms(route + '_solve'):5.2f} | {ms(route + '_iteration'):6.1f}"
+                  f" ({1e3 * r[route + '_iteration'][1]:6.1f}) [{ms(route + '_indefinite'):6.1f}]")
+        print(f"      iteration baseline / auto: x{r['baseline_iteration'][0] / r['auto_iteration'][0]:.2f}")
+    for r, prev in zip(rows[1:], rows[:-1]):
+        ratio = r["dofs"] / prev["dofs"]
+        e = {k: _expo(prev[k][0], r[k][0], ratio) for k in
+             ("evaluate", "baseline_factor", "baseline_iteration", "auto_factor", "auto_iteration")}
+        print(f"  {prev['dofs']:5d} -> {r['dofs']:5d} dofs (x{ratio:4.2f}): exponent of dofs: evaluate "
+              f"{e['evaluate']:.2f}; baseline factor {e['baseline_factor']:.2f}, iteration "
+              f"{e['baseline_iteration']:.2f}; auto factor {e['auto_factor']:.2f}, iteration "
+              f"{e['auto_iteration']:.2f}; fill (auto) {_expo(prev['auto_fill'], r['auto_fill'], ratio):.2f}")
+    b, last = rows[0], rows[-1]
+    for route in ("baseline", "auto"):
+        it = last[route + "_iteration"][0] / b[route + "_iteration"][0]
+        print(f"  {route}: {b['dofs']} -> {last['dofs']} dofs (x{last['dofs'] / b['dofs']:.1f}): iteration "
+              f"x{it:.1f} (exponent {_expo(b[route + '_iteration'][0], last[route + '_iteration'][0], last['dofs'] / b['dofs']):.2f}); "
+              f"at the largest the factorisation is "
+              f"{100 * last[route + '_factor'][0] / last[route + '_iteration'][0]:.0f} % of an iteration")
+    print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    return rows
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sheets-only", action="store_true", help="only the per-iteration table of the sheets")
+    ap.add_argument("--reps", type=int, default=7, help="repetitions of each timing (the median is shown)")
+    args = ap.parse_args(argv)
+    if args.reps < 1:
+        ap.error(f"--reps must be >= 1, got {args.reps}")
+    if args.sheets_only:
+        report_sheets(reps=args.reps)
+        return
     t = time.perf_counter()
     km = build(catalogue.get("SN"), "cell")
     p = Problem.build(km.model, km.bcs + (B.MacroStrain("xx", 1.0),))
@@ -90,29 +171,8 @@ def main() -> None:
     soft = o.displacement <= 0.8 * limit
     print(f"  kinematic limit {limit:.2f} mm; up to 80 % of it: max force {o.force[soft].max():.3f} N, "
           f"max mid-section bulge {o.radial_mid[soft].max():.2f} mm; force at 20 mm {o.force[-1]:.1f} N")
-    rows = []
-    print("Miura n x n sheets, one Newton iteration (median of 5, ms): kernels | assembly (T^T K T) |"
-          " evaluate (all) | factor | solve | iteration; previous route: kernels + full K + T^T K T products"
-          " | COLAMD factor")
-    for n in (5, 10, 20, 40):
-        r = per_iteration(n)
-        rows.append(r)
-        print(f"  {n:2d} x {n:2d}: {r['dofs']:5d} dofs, K nnz {r['nnz']:7d}, LU fill {r['fill']:8d}: "
-              + " | ".join(f"{1e3 * r[k]:6.1f}" for k in ("kernels", "assembly", "evaluate", "factor",
-                                                             "solve", "iteration"))
-              + f"; before {1e3 * r['old_assembly']:6.1f} | {1e3 * r['old_factor']:6.1f}")
-    b = rows[0]
-    for r, prev in zip(rows[1:], rows[:-1]):
-        ratio = r["dofs"] / prev["dofs"]
-        expo = {k: np.log(r[k] / prev[k]) / np.log(ratio) for k in ("evaluate", "factor", "iteration")}
-        print(f"  {prev['dofs']:5d} -> {r['dofs']:5d} dofs (x{ratio:4.1f}): time x{r['iteration'] / prev['iteration']:4.1f};"
-              f" exponent of dofs: evaluate {expo['evaluate']:.2f}, factor {expo['factor']:.2f},"
-              f" iteration {expo['iteration']:.2f}, LU fill {np.log(r['fill'] / prev['fill']) / np.log(ratio):.2f}")
-    last = rows[-1]
-    print(f"  scaling 5 x 5 -> 40 x 40: dofs x{last['dofs'] / b['dofs']:.1f}, iteration time "
-          f"x{last['iteration'] / b['iteration']:.1f} (evaluate x{last['evaluate'] / b['evaluate']:.1f}, "
-          f"factor + solve x{(last['factor'] + last['solve']) / (b['factor'] + b['solve']):.1f}); "
-          f"at 40 x 40 the factorisation is {100 * last['factor'] / last['iteration']:.0f} % of an iteration")
+    report_sheets(reps=args.reps)
+
 
 if __name__ == "__main__":
     main()
