@@ -16,6 +16,8 @@ added: a mechanism shows as a singular tangent.
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -94,6 +96,8 @@ class ReducedAssembler:
     source: np.ndarray
     weight: np.ndarray | None  # None: all weights are 1
     scatter: np.ndarray
+    n_bar_entries: int = 0  # element entries of the bars (36 per bar); the hinges' (144 each) follow
+    n_hinge_entries: int = 0
 
     @classmethod
     def from_assembler(cls, asm: Assembler, Tu: sp.spmatrix) -> "ReducedAssembler":
@@ -117,18 +121,36 @@ class ReducedAssembler:
         indptr = np.zeros(n + 1, np.int64)
         np.add.at(indptr, c + 1, 1)
         return cls(n, np.cumsum(indptr), r.astype(np.int64), src.astype(np.int64),
-                   None if np.all(w == 1.0) else w, inverse.astype(np.int64).ravel())
+                   None if np.all(w == 1.0) else w, inverse.astype(np.int64).ravel(), int(bd.size * 6),
+                   int(hd.size * 12))
 
     @property
     def nnz(self) -> int:
         return len(self.indices)
 
+    @functools.cached_property
+    def _parts(self):
+        """Per element kind (bars, hinges): the gather of its entries (``None``: every entry, in
+        order), their weights and their positions in the reduced data — no concatenated copy."""
+        nb = self.n_bar_entries
+        parts = []
+        for sel, offset, size in ((self.source < nb, 0, nb), (self.source >= nb, nb, self.n_hinge_entries)):
+            src = self.source[sel] - offset
+            identity = len(src) == size and bool(np.array_equal(src, np.arange(size)))
+            w = None if self.weight is None else self.weight[sel]
+            parts.append((None if identity else src, w, self.scatter[sel]))
+        return parts
+
     def matrix(self, bar_k: np.ndarray, hinge_k: np.ndarray) -> sp.csc_matrix:
         """``Tᵀ K T`` (CSC) from element matrices (nb, 6, 6) and (nh, 12, 12)."""
-        vals = np.concatenate([bar_k.reshape(-1), hinge_k.reshape(-1)])[self.source]
-        if self.weight is not None:
-            vals *= self.weight
-        data = np.bincount(self.scatter, weights=vals, minlength=self.nnz)
+        data = np.zeros(self.nnz)
+        for (src, w, pos), Ke in zip(self._parts, (bar_k, hinge_k)):
+            flat = Ke.reshape(-1)
+            vals = flat if src is None else flat[src]
+            if w is not None:
+                vals = vals * w
+            if len(pos):
+                data += np.bincount(pos, weights=vals, minlength=self.nnz)
         return sp.csc_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
 
 
