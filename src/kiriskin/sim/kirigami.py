@@ -428,7 +428,7 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
                         fold_thickness=preset.substrate, length_scale=preset.length_scale,
                         panel_group=tri_group, bar_groups=BAR_GROUPS, fold_group=fold_group,
                         hinge_groups=HINGE_GROUPS, fold_law=partial(fold_enhanced_linear, limits=fold_limits),
-                        parent=parent)
+                        parent=parent, plate_law=partial(fold_enhanced_linear, limits=fold_limits))
     # flap-panel folds across a periodic boundary: the panel's centre as an image in the hinge's frame
     centre_of = {pi: n_centre0 + pi for pi in range(n_panel_polys)}  # from_panels adds centres in order
     extra_nodes, extra_h, extra_pairs = [], [], []

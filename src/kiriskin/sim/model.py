@@ -150,6 +150,7 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
                 bar_groups: tuple[str, ...] = ("bar",), fold_group: Callable | None = None,
                 hinge_groups: tuple[str, ...] = ("fold", "bend"), bar_law: Callable = ogden,
                 fold_law: Callable = fold_enhanced_linear, bend_law: Callable = bend_superlinear,
+                plate_law: Callable = rotational_linear,
                 node_sets: Mapping[str, np.ndarray] | None = None,
                 parent: Sequence[int] | None = None) -> Model:
     """MERLIN2-style model of polygonal panels (N5B8 generalised; see module docstring).
@@ -171,6 +172,8 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
         exact for equilateral meshes, Seung & Nelson 1988) instead of folds. Edges between
         different parents are folds, calibrated with the length of the whole fold line
         (the sum of its mesh edges); ``fold_group`` then receives the two parents.
+    plate_law : the law of those plate hinges (default linear; a law with limits, like the
+        enhanced-linear fold law, keeps a plate from folding through itself).
     """
     X = np.asarray(nodes, dtype=float)
     if X.ndim != 2 or X.shape[1] != 3:
@@ -282,7 +285,7 @@ def from_panels(nodes: np.ndarray, panels: Sequence[Sequence[int]], *, thickness
         hinge_length=np.concatenate([fold_len, bend_len, plate_len]),
         hinge_law=np.concatenate([np.full(len(folds), FOLD), np.full(len(bend), BEND),
                                   np.full(len(plate), PLATE)]),
-        bar_law=bar_law, hinge_laws=(fold_law, bend_law, rotational_linear), bar_group=bgroups,
+        bar_law=bar_law, hinge_laws=(fold_law, bend_law, plate_law), bar_group=bgroups,
         hinge_group=np.concatenate([fgroup, np.full(len(bend) + len(plate), bend_group)]),
         bar_groups=bar_groups, hinge_groups=hinge_groups, panels=tuple(polys),
         node_sets=node_sets or {},

@@ -109,6 +109,11 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
     d = np.abs(ev.tangent.diagonal())
     d = np.where(d > 0, d, d.max() if d.max() > 0 else 1.0)
     mu = 1e-2
+    prev = np.inf
+
+    def ok_residual(e) -> bool:
+        return float(np.linalg.norm(e.residual)) <= max(tol.force * e.force_scale, ffloor)
+
     for it in range(max_iter):
         try:
             dq = problem.factorize(ev.tangent + mu * sp.diags(d)).solve(ev.residual)
@@ -119,14 +124,17 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
         pt = potential(problem, trial)
         descent = pt <= pi or (pt <= pi + 1e-9 * abs(pi)  # Π at its round-off: the residual decides
                                 and np.linalg.norm(trial.residual) < np.linalg.norm(ev.residual))
+        dn = float(np.linalg.norm(dq))
         if np.isfinite(pt) and descent:
             q, ev, pi = q + dq, trial, pt
             mu = max(mu / 3.0, 1e-12)
-            ok_r = float(np.linalg.norm(ev.residual)) <= max(tol.force * ev.force_scale, ffloor)
-            ok_d = float(np.linalg.norm(dq)) <= max(tol.disp * float(np.linalg.norm(q - q_entry)), lfloor)
-            if ok_r and ok_d:
+            if ok_residual(ev) and converged_step(dn, prev, q, q_entry, tol, lfloor):
                 return q, ev, it + 1
+            prev = dn
         else:
+            # rejected, but the residual is converged and the step is at round-off: done
+            if ok_residual(ev) and dn <= STAGNATION * float(np.linalg.norm(q - q_entry)):
+                return q, ev, it + 1
             mu *= 5.0
             if mu > 1e12:
                 break
@@ -171,9 +179,13 @@ def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: f
             if snap and (cuts >= snap_after or tiny):
                 try:
                     q_new, ev_new, its = relax(problem, q, lam + step, tol=tol, floors=floors)
-                except SolverError as exc2:
-                    rec.message = f"stopped at lambda={lam:.6g}: {exc2}"
-                    return rec.finish(completed=False)
+                except SolverError as exc2:  # a shorter jump may still be found: cut again
+                    cuts += 1
+                    dlam = 0.5 * dlam
+                    if cuts > max_cuts or abs(dlam) < abs(nominal) * 0.5 ** max_cuts:
+                        rec.message = f"stopped at lambda={lam:.6g}: {exc2}"
+                        return rec.finish(completed=False)
+                    continue
                 log.info("jump at lambda=%.6g (%d iterations)", lam + step, its)
                 q, ev, lam = q_new, ev_new, lam + step
                 rec.add(lam, ev, its)
