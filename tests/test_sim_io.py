@@ -119,6 +119,17 @@ def test_cli_simulate_free_an_cell_with_the_papers_connectors(tmp_path):
     assert float(last[3]) > 0.05 and float(last[4]) == pytest.approx(float(last[3]), rel=0.02)
 
 
+def test_cli_tube_without_panels_is_a_circular_plate_mesh(tmp_path, capsys):
+    """``--no-panels --tube``: plate mesh (--subdivide 2), circular section, jumps past limit points."""
+    out = tmp_path / "thin.csv"
+    assert main(["simulate", "SN", "--tube", "--no-panels", "--axial", "1", "--displacement", "0.1",
+                 "--increments", "2", "--csv", str(out)]) == 0
+    rows = list(csv.reader(out.open()))
+    assert rows[0][:6] == ["step", "displacement_mm", "force_N", "radial_mid_mm", "theta", "distortion_mm"]
+    assert float(rows[-1][1]) == pytest.approx(0.1)
+    assert "completed" in capsys.readouterr().out
+
+
 def test_cli_reports_bad_input(capsys):
     assert main(["simulate", "NOPE", "--cell"]) == 2
     assert "error" in capsys.readouterr().err

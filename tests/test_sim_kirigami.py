@@ -213,6 +213,35 @@ def test_4x5_tube_follows_the_mechanism_then_locks_before_20_mm():
     assert np.all(np.diff(o.force) > -1e-9)
 
 
+def _drops(force, fraction=0.02):
+    """Force drops between increments larger than ``fraction`` of the largest force."""
+    return int(np.sum(np.diff(force) < -fraction * np.abs(force).max()))
+
+
+@pytest.mark.slow
+def test_tube_without_panels_buckles_locally_with_a_jagged_force_curve():
+    """Paper Section 5.1: without stiffening panels a tube (circular, its thin skin a plate mesh)
+    does not follow the mechanism — its panels buckle and the force drops again and again; the
+    same tube with panels (flat panels on an octagon) follows it, smoothly. Same design, caps,
+    seed, increments and solver (jumps past limit points allowed for both)."""
+    from kiriskin.sim.calibration import PETG_NO_PANELS
+
+    d = catalogue.get("SN")
+    kw = dict(n_axial=2, n_circ=4, displacement=1.0, n_increments=20, snap=True)
+    thin = run_tube(d, preset=PETG_NO_PANELS, subdivide=2, section="circle", **kw)
+    stiff = run_tube(d, **kw)
+    assert thin.path.completed and stiff.path.completed
+    t, s = thin.obs, stiff.obs
+
+    def bending_share(o):
+        return o.energy["hinges_bend"][-1] / sum(v[-1] for v in o.energy.values())
+
+    assert _drops(t.force) >= 5 and len(t.jumps) >= 5  # jagged: limit points passed by jumps
+    assert _drops(s.force) == 0 and len(s.jumps) == 0
+    assert t.distortion[-1] > 0.1 and s.distortion[-1] < 0.01  # mm: buckled panels vs rigid ones
+    assert bending_share(t) > 0.25 and bending_share(s) < 0.02  # panels bend vs hinges fold
+
+
 @pytest.mark.parametrize("name", ["SN", "SP"])
 def test_finite_sheets_converge_to_the_periodic_cell(name):
     """n × n sheets with free edges (panels held flat), pulled at their end pivots, against the cell.

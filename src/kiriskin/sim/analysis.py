@@ -56,6 +56,8 @@ class Observations:
     energy: dict
     fold_angles: np.ndarray
     tip_heights: np.ndarray  # (n, nh) mm
+    distortion: np.ndarray  # mm: median over the panels of their distance from a rigid motion
+    jumps: np.ndarray  # increments reached by a jump past a limit point (``snap``)
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,7 @@ def observe(km: KirigamiModel, problem: Problem, path: Path, *, force: np.ndarra
     ex = np.empty(n)
     ey = np.empty(n)
     radial = np.full(n, np.nan)
+    distortion = np.empty(n)
     dm = problem.dofs
     mid_nodes = _mid_section(km) if km.layout == "tube" else None
     for i in range(n):
@@ -87,6 +90,7 @@ def observe(km: KirigamiModel, problem: Problem, path: Path, *, force: np.ndarra
         th[i] = rot.mean()
         spread[i] = rot.max() - rot.min()
         tips[i] = measure.tip_heights(km, x)
+        distortion[i] = float(np.median(measure.panel_distortion(km, x)))
         h[i] = measure.type_means(km, tips[i]) / np.array([km.Ly, km.Lx, km.Ly, km.Lx])
         if km.layout == "cell":
             ex[i] = path.z[i, dm.macro_index("xx")] + km.seed_strain[0]
@@ -101,7 +105,7 @@ def observe(km: KirigamiModel, problem: Problem, path: Path, *, force: np.ndarra
             radial[i] = float(np.mean(r1 - r0))
     stress = force / (2.0 * km.Lx * km.thickness)
     return Observations(np.arange(n), path.lam, displacement, force, stress, ex, ey, th, spread, h, radial,
-                        path.energy, path.theta, tips)
+                        path.energy, path.theta, tips, distortion, np.asarray(path.jumps, np.int64))
 
 
 def _mid_section(km: KirigamiModel) -> np.ndarray:
@@ -254,7 +258,7 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
 def run_sheet(design: Design, n: int, m: int, *, preset: Preset = PETG_PANELS, fold_k: float | None = None,
               ridge_ratio: float = 1.0,
               eps_end: float | None = None, n_increments: int = 40, imperfection: float = 0.02,
-              planar: bool = False) -> Result:
+              planar: bool = False, subdivide: int = 1) -> Result:
     """``n × m`` sheet with free edges, gripped at the pivots of its end edges.
 
     The pivots where the left and right boundary hinges would be (one per end panel)
@@ -264,9 +268,10 @@ def run_sheet(design: Design, n: int, m: int, *, preset: Preset = PETG_PANELS, f
     ``2 n Lx`` (the observed ``eps_x``); ``force`` is the total pull (N). ``planar``
     holds every octagon vertex at z = 0 as in :func:`run_cell` (without it the edge
     panels of a free sheet, held by two hinges only, flop out of plane almost freely).
+    ``subdivide`` meshes panels and flaps as plates (:func:`kiriskin.sim.kirigami.build`).
     """
     km = build(design, "sheet", n, m, preset=preset, fold_k=fold_k, ridge_ratio=ridge_ratio,
-               imperfection=imperfection)
+               imperfection=imperfection, subdivide=subdivide)
     sets = km.model.node_sets
     left, right = sets["left_pivots"], sets["right_pivots"]
     width = float(km.model.nodes[right, 0].mean() - km.model.nodes[left, 0].mean())

@@ -3,6 +3,8 @@
 * panel rotation θ: the rigid rotation of each octagon's 8 vertices (Kabsch fit),
   taken about the panel's reference normal and signed by the panel's rotation sense
   (TR, BL clockwise), so rigid kinematics give ``θ`` for every panel;
+* panel distortion: the rms distance of those vertices from their best rigid fit (bent or
+  buckled panels);
 * tip height of each hinge: ``(P - mean(O, Q+, Q-)) · n`` times the pop-up sign
   (``n`` the sheet normal at the hinge);
 * cell strains: the macro strains of a periodic cell; for sheets and tubes the mean
@@ -16,8 +18,8 @@ import numpy as np
 from kiriskin.sim.kirigami import KirigamiModel
 
 
-def panel_rotations(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
-    """Signed in-plane rotation (np,) of every panel at current coordinates ``x`` (N, 3)."""
+def _panel_fits(km: KirigamiModel, x: np.ndarray):
+    """Centred reference and current octagon vertices (np, 8, 3) and the best rotations (Kabsch)."""
     A = km.flat_nodes[km.octagons]
     B = x[km.octagons]
     A = A - A.mean(axis=1, keepdims=True)
@@ -29,11 +31,35 @@ def panel_rotations(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
     D[:, 0, 0] = D[:, 1, 1] = 1.0
     D[:, 2, 2] = d
     R = np.einsum("pji,pjk,pkl->pil", Vt, D, np.transpose(U, (0, 2, 1)))  # R = V D Uᵀ
+    return A, B, R
+
+
+def panel_rotations(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
+    """Signed in-plane rotation (np,) of every panel at current coordinates ``x`` (N, 3)."""
+    A, _, R = _panel_fits(km, x)
     t1 = A[:, 0] / np.linalg.norm(A[:, 0], axis=1, keepdims=True)
     Rt = np.einsum("pij,pj->pi", R, t1)
     n = km.panel_normal
     ang = np.arctan2(np.sum(n * np.cross(t1, Rt), axis=1), np.sum(t1 * Rt, axis=1))
     return km.panel_sense * ang
+
+
+def panel_distortion(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
+    """How far each panel is from a rigid motion of itself (np,): the rms distance (mm) of its
+    eight vertices from the best rigid fit of their reference positions. Zero for the mechanism;
+    a bent or buckled panel moves its vertices out of their rigid places.
+
+    >>> import numpy as np
+    >>> from kiriskin import catalogue
+    >>> from kiriskin.sim.kirigami import build
+    >>> km = build(catalogue.get("SN"), "cell", imperfection=0)
+    >>> c, s = np.cos(0.3), np.sin(0.3)
+    >>> x = km.flat_nodes @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]).T + 5.0  # rigid
+    >>> float(panel_distortion(km, x).max()) < 1e-12
+    True
+    """
+    A, B, R = _panel_fits(km, x)
+    return np.sqrt(np.mean(np.sum((B - np.einsum("pij,pkj->pki", R, A)) ** 2, axis=2), axis=1))
 
 
 def tip_heights(km: KirigamiModel, x: np.ndarray) -> np.ndarray:

@@ -6,7 +6,8 @@ CSV columns (stable interface):
   energy by element kind (``E_<kind>``, N·mm); ``load`` in N, ``stress`` in MPa
   (``force / (2 Lx t)``), ``theta`` in rad (mean measured panel rotation), ``h_i`` the
   mean tip height of hinge type ``i`` over ``L`` (types 1, 3 over ``Ly``, 2, 4 over ``Lx``).
-* tube: ``step, displacement_mm, force_N, radial_mid_mm`` then ``theta`` and energies.
+* tube: ``step, displacement_mm, force_N, radial_mid_mm`` then ``theta``, ``distortion_mm``
+  (median over the panels of their distance from a rigid motion) and energies.
 """
 
 from __future__ import annotations
@@ -31,8 +32,8 @@ def table(result: Result) -> tuple[list[str], np.ndarray]:
     o = result.obs
     energy_names = sorted(o.energy)
     if result.km.layout == "tube":
-        cols = list(TUBE_COLUMNS) + ["theta"]
-        data = [o.step, o.displacement, o.force, o.radial_mid, o.theta]
+        cols = list(TUBE_COLUMNS) + ["theta", "distortion_mm"]
+        data = [o.step, o.displacement, o.force, o.radial_mid, o.theta, o.distortion]
     else:
         cols = list(CELL_COLUMNS)
         data = [o.step, o.force, o.stress, o.eps_x, o.eps_y, o.theta] + [o.h[:, i] for i in range(4)]
@@ -142,22 +143,29 @@ def plot_cell(results: dict[str, Result], out: Path) -> list[Path]:
     return files
 
 
-def plot_tube(results: dict[str, Result], out: Path) -> list[Path]:
+def plot_tube(results: dict[str, Result], out: Path, *, zoom: float = 1.0) -> list[Path]:
+    """Force and mid-section radial displacement against the end displacement; the middle panel
+    shows the first ``zoom`` mm, where a buckling skin's jagged start is."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.6))
+    fig, (a, z, b) = plt.subplots(1, 3, figsize=(13, 3.6))
     for name, r in results.items():
-        a.plot(r.obs.displacement, r.obs.force, label=name)
-        b.plot(r.obs.displacement, r.obs.radial_mid, label=name)
+        o = r.obs
+        a.plot(o.displacement, o.force, label=name)
+        first = o.displacement <= zoom * (1 + 1e-9)
+        z.plot(o.displacement[first], o.force[first], ".-", ms=3, label=name)
+        b.plot(o.displacement, o.radial_mid, label=name)
     a.set_xlabel("displacement (mm)")
     a.set_ylabel("force (N)")
     a.set_yscale("symlog", linthresh=0.1)
+    z.set_xlabel(f"displacement (mm), first {zoom:g} mm")
+    z.set_ylabel("force (N)")
     b.set_xlabel("displacement (mm)")
     b.set_ylabel("radial displacement at mid-section (mm)")
-    a.legend()
+    a.legend(fontsize=8)
     f = out / "sim_tube_force_displacement.png"
     with atomic_path(f) as tmp:
         fig.savefig(tmp, dpi=120, bbox_inches="tight")
@@ -166,9 +174,10 @@ def plot_tube(results: dict[str, Result], out: Path) -> list[Path]:
 
 
 def demo_step(out_dir: Path) -> list[Path]:
-    """Main-job step: SN, SP, AN, AP, NM periodic cells and one tube, at a modest resolution."""
+    """Main-job step: SN, SP, AN, AP, NM periodic cells and two tubes (with and without panels)."""
     from kiriskin import catalogue
     from kiriskin.sim.analysis import run_cell, run_tube
+    from kiriskin.sim.calibration import PETG_NO_PANELS
     from kiriskin.sim.vtk import write_series
 
     out = Path(out_dir) / "sim"
@@ -189,5 +198,10 @@ def demo_step(out_dir: Path) -> list[Path]:
     files += write_series(out / "vtk", "cell_SN", cells["SN"].km.model, cells["SN"].path, every=2)
     tube = run_tube(catalogue.get("SN"), n_axial=3, n_circ=4, displacement=10.0, n_increments=10)
     files.append(write_csv(out / "tube_SN.csv", tube))
-    files += plot_tube({"SN": tube}, out)
+    # without stiffening panels: a thin circular skin (plate mesh) that buckles, a jagged curve
+    thin = run_tube(catalogue.get("SN"), n_axial=2, n_circ=4, preset=PETG_NO_PANELS, displacement=1.0,
+                    n_increments=20, snap=True, subdivide=2, section="circle")
+    log.info("tube SN without panels: %d increments, %d jumps", thin.path.n, len(thin.obs.jumps))
+    files.append(write_csv(out / "tube_SN_no_panels.csv", thin))
+    files += plot_tube({"SN 3x4, panels": tube, "SN 2x4, no panels": thin}, out)
     return files
