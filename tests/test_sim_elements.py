@@ -255,3 +255,15 @@ def test_subdivide_rejects_bad_input():
         subdivide(_octagon(), [list(range(8))], 0)
     with pytest.raises(ValueError, match="polygons"):
         subdivide(_octagon(), [[0, 1, 1]], 2)
+
+
+def test_dihedral_in_blocks_equals_one_piece():
+    """Hinges are evaluated in blocks of ``BLOCK`` (cache): the same numbers as in one piece."""
+    from kiriskin.sim import dihedral as D
+
+    x = np.random.default_rng(3).standard_normal((2 * D.BLOCK + 17, 4, 3))
+    whole = D._dihedral(x, True)
+    for a, b in zip(D.dihedral(x), whole):
+        np.testing.assert_array_equal(a, b)
+    t, g, h = D.dihedral(x, hessian=False)
+    assert h is None and np.array_equal(g, whole[1])

@@ -24,7 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from kiriskin.sim.bars import bar_response
-from kiriskin.sim.dihedral import dihedral
+from kiriskin.sim.dihedral import BLOCK as DIHEDRAL_BLOCK, dihedral
 from kiriskin.sim.model import Model
 
 
@@ -130,27 +130,35 @@ class ReducedAssembler:
 
     @functools.cached_property
     def _parts(self):
-        """Per element kind (bars, hinges): the gather of its entries (``None``: every entry, in
-        order), their weights and their positions in the reduced data — no concatenated copy."""
+        """Per element kind (bars, hinges): the gather of its entries (``None``: every entry in
+        order), their weights and their positions in the reduced data (``nnz``: dropped). Where
+        every entry goes to one place with weight 1 (``T`` selects dofs: supports, prescribed
+        dofs) the element matrices are scattered as they are, with no gather and no copy."""
         nb = self.n_bar_entries
         parts = []
         for sel, offset, size in ((self.source < nb, 0, nb), (self.source >= nb, nb, self.n_hinge_entries)):
             src = self.source[sel] - offset
-            identity = len(src) == size and bool(np.array_equal(src, np.arange(size)))
+            pos = self.scatter[sel]
             w = None if self.weight is None else self.weight[sel]
-            parts.append((None if identity else src, w, self.scatter[sel]))
+            if w is None and len(np.unique(src)) == len(src):
+                full = np.full(size, self.nnz, np.int64)  # dropped entries go to a spare slot
+                full[src] = pos
+                parts.append((None, None, full))
+            else:
+                parts.append((src, w, pos))
         return parts
 
     def matrix(self, bar_k: np.ndarray, hinge_k: np.ndarray) -> sp.csc_matrix:
         """``Tᵀ K T`` (CSC) from element matrices (nb, 6, 6) and (nh, 12, 12)."""
-        data = np.zeros(self.nnz)
+        data = np.zeros(self.nnz + 1)
         for (src, w, pos), Ke in zip(self._parts, (bar_k, hinge_k)):
             flat = Ke.reshape(-1)
             vals = flat if src is None else flat[src]
             if w is not None:
                 vals = vals * w
             if len(pos):
-                data += np.bincount(pos, weights=vals, minlength=self.nnz)
+                data += np.bincount(pos, weights=vals, minlength=self.nnz + 1)
+        data = data[: self.nnz]
         return sp.csc_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
 
 
@@ -209,7 +217,11 @@ def _assemble_state(asm: "Assembler", br, theta, grad, hess, W, M, dM, tangent: 
     force = asm.vector(br.force, M[:, None] * grad)
     K_h = None
     if tangent:
-        K_h = dM[:, None, None] * grad[:, :, None] * grad[:, None, :] + M[:, None, None] * hess
+        K_h = hess  # in place: the Hessian is this evaluation's own array, used nowhere else
+        for i in range(0, len(K_h), DIHEDRAL_BLOCK):  # in blocks that stay in cache
+            j = i + DIHEDRAL_BLOCK
+            K_h[i:j] *= M[i:j, None, None]
+            K_h[i:j] += (dM[i:j, None] * grad[i:j])[:, :, None] * grad[i:j, None, :]
     state = ElementState(br.energy, W, force, None, br.strain, br.stress, br.modulus, theta, M, dM, grad)
     return state, br.stiffness, K_h
 

@@ -69,8 +69,29 @@ def dihedral_angle(x: np.ndarray) -> np.ndarray:
     return _angle(rkj, m, n)
 
 
+#: Hinges per block of :func:`dihedral`: the Hessian's temporaries of one block stay in cache
+#: (about 1 MB each), so the cost per hinge does not grow with the model (measured: 1.9 µs per
+#: hinge from 10³ to 6·10⁴ hinges in blocks, against 2.8–3.8 µs in one piece).
+BLOCK: int = 1024
+
+
 def dihedral(x: np.ndarray, *, hessian: bool = True):
     """Angle (nh,), gradient (nh, 12) and Hessian (nh, 12, 12) (or ``None``) of all hinges."""
+    x = np.asarray(x, dtype=float)
+    if len(x) <= BLOCK:
+        return _dihedral(x, hessian)
+    theta = np.empty(len(x))
+    grad = np.empty((len(x), 12))
+    H = np.empty((len(x), 12, 12)) if hessian else None
+    for i in range(0, len(x), BLOCK):
+        t, g, h = _dihedral(x[i:i + BLOCK], hessian)
+        theta[i:i + BLOCK], grad[i:i + BLOCK] = t, g
+        if hessian:
+            H[i:i + BLOCK] = h
+    return theta, grad, H
+
+
+def _dihedral(x: np.ndarray, hessian: bool):
     rkj, rij, rkl, m, n = _vectors(x)
     theta = _angle(rkj, m, n)
     mm = np.sum(m * m, axis=1)
