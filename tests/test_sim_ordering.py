@@ -189,9 +189,12 @@ def test_without_cvxopt_every_tangent_goes_to_superlu(monkeypatch):
     assert cvxopt_module() is None
     p = _miura(3)
     K = p.evaluate(np.zeros(p.n_free), 1.0).tangent
-    f = _ordered(p, K)
+    _lu_solves(K, _ordered(p, K))
+
+
+def _lu_solves(K, f):
     assert isinstance(f, SymmetricLU)
-    b = np.ones(p.n_free)
+    b = np.ones(K.shape[0])
     assert _backward_error(K, f.solve(b), b) <= BACKWARD_ERROR
 
 
@@ -200,10 +203,7 @@ def test_a_tangent_off_the_pattern_is_still_solved():
     p = _miura(3)
     K = p.evaluate(np.zeros(p.n_free), 1.0).tangent
     p.factorize(K)
-    f = p.factorize(K.tocsr())
-    assert isinstance(f, SymmetricLU)
-    b = np.ones(p.n_free)
-    assert _backward_error(K, f.solve(b), b) <= BACKWARD_ERROR
+    _lu_solves(K, p.factorize(K.tocsr()))
 
 
 def test_unknown_solver_is_refused_by_name():
