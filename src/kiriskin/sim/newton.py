@@ -43,6 +43,8 @@ class Tolerances:
 ROUNDOFF: float = 1e-10
 #: A correction that stops shrinking while below this fraction of the increment is at round-off.
 STAGNATION: float = 1e-4
+#: Largest nodal move of one :func:`relax` step, in median bar lengths.
+RELAX_MAX_MOVE: float = 0.25
 
 
 def converged_step(dq_norm: float, prev: float, q: np.ndarray, q_start: np.ndarray, tol: Tolerances,
@@ -99,13 +101,21 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
     potential decreases (``μ`` shrinks by 3 then, grows by 5 otherwise), so it ends in a
     minimum of the potential — where a displacement-controlled test lands after a snap. The
     damping only steers the search: convergence is checked on the residual of the undamped
-    problem and on the step, as in :func:`correct`.
+    problem and on the step, as in :func:`correct`. No node moves by more than
+    ``RELAX_MAX_MOVE`` median bar lengths in one step.
     Returns ``(q, evaluation, iterations)`` or raises.
     """
     ffloor, lfloor = floors
     q_entry = q
     ev = problem.evaluate(q, lam)
     pi = potential(problem, ev)
+    m = problem.model
+    n_u = 3 * m.n_nodes
+    Tu = problem.dofs.T[:n_u]
+    # a trust region: no node moves by more than a quarter of the median bar in one step, so a
+    # step cannot carry a panel through its neighbour (where the energy is not continuous)
+    max_move = RELAX_MAX_MOVE * float(np.median(np.linalg.norm(m.nodes[m.bars[:, 1]] - m.nodes[m.bars[:, 0]],
+                                                                  axis=1))) if len(m.bars) else np.inf
     d = np.abs(ev.tangent.diagonal())
     d = np.where(d > 0, d, d.max() if d.max() > 0 else 1.0)
     mu = 1e-2
@@ -120,6 +130,9 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
         except SolverError:
             mu *= 5.0
             continue
+        move = float(np.max(np.linalg.norm((Tu @ dq).reshape(-1, 3), axis=1))) if n_u else 0.0
+        if move > max_move:
+            dq = dq * (max_move / move)
         trial = problem.evaluate(q + dq, lam)
         pt = potential(problem, trial)
         descent = pt <= pi or (pt <= pi + 1e-9 * abs(pi)  # Π at its round-off: the residual decides
