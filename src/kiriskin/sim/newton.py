@@ -94,7 +94,7 @@ def potential(problem: Problem, ev) -> float:
 
 
 def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floors: tuple[float, float],
-          max_iter: int = 400):
+          max_iter: int = 2000):
     """Equilibrium at fixed λ by descent on the total potential (damped Newton).
 
     Each step solves ``(K + μ D) δ = R`` with ``D = diag|K|`` and accepts it only if the
@@ -102,7 +102,8 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
     minimum of the potential — where a displacement-controlled test lands after a snap. The
     damping only steers the search: convergence is checked on the residual of the undamped
     problem and on the step, as in :func:`correct`. No node moves by more than
-    ``RELAX_MAX_MOVE`` median bar lengths in one step.
+    ``RELAX_MAX_MOVE`` median bar lengths in one step. A snap of a large thin skin can take
+    600 steps (the 4 × 5 tube without panels near 11 mm), hence the default ``max_iter``.
     Returns ``(q, evaluation, iterations)`` or raises.
     """
     ffloor, lfloor = floors
