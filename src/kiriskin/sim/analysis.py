@@ -86,11 +86,11 @@ def observe(km: KirigamiModel, problem: Problem, path: Path, *, force: np.ndarra
     mid_nodes = _mid_section(km) if km.layout == "tube" else None
     for i in range(n):
         x = m.nodes + path.u(i, m.n_nodes)
-        rot = measure.panel_rotations(km, x)
+        rot, dist = measure.panel_motion(km, x)
         th[i] = rot.mean()
         spread[i] = rot.max() - rot.min()
         tips[i] = measure.tip_heights(km, x)
-        distortion[i] = float(np.median(measure.panel_distortion(km, x)))
+        distortion[i] = float(np.median(dist))
         h[i] = measure.type_means(km, tips[i]) / np.array([km.Ly, km.Lx, km.Ly, km.Lx])
         if km.layout == "cell":
             ex[i] = path.z[i, dm.macro_index("xx")] + km.seed_strain[0]

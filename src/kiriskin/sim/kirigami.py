@@ -457,13 +457,12 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
             masters.append(mm_)
             slaves.append(ss_)
             shifts.append(sh)
-    if fold_k is not None:
-        folds = model.hinge_law == FOLD
+    if fold_k is not None or ridge_ratio != 1.0:
+        # the paper's connectors on every fold, then the ridge's share
         k = model.hinge_k.copy()
-        k[folds] = 3.0 * fold_k / model.hinge_length[folds]
-        model = model.with_(hinge_k=k)
-    if ridge_ratio != 1.0:
-        k = model.hinge_k.copy()
+        if fold_k is not None:
+            folds = model.hinge_law == FOLD
+            k[folds] = 3.0 * fold_k / model.hinge_length[folds]
         k[model.hinge_group == HINGE_GROUPS.index("ridge")] *= ridge_ratio
         model = model.with_(hinge_k=k)
     octagons = np.array(octagons, np.int64)

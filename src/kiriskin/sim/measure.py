@@ -34,14 +34,20 @@ def _panel_fits(km: KirigamiModel, x: np.ndarray):
     return A, B, R
 
 
-def panel_rotations(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
-    """Signed in-plane rotation (np,) of every panel at current coordinates ``x`` (N, 3)."""
-    A, _, R = _panel_fits(km, x)
+def panel_motion(km: KirigamiModel, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`panel_rotations` and :func:`panel_distortion` from one fit of every panel."""
+    A, B, R = _panel_fits(km, x)
     t1 = A[:, 0] / np.linalg.norm(A[:, 0], axis=1, keepdims=True)
     Rt = np.einsum("pij,pj->pi", R, t1)
     n = km.panel_normal
     ang = np.arctan2(np.sum(n * np.cross(t1, Rt), axis=1), np.sum(t1 * Rt, axis=1))
-    return km.panel_sense * ang
+    dist = np.sqrt(np.mean(np.sum((B - np.einsum("pij,pkj->pki", R, A)) ** 2, axis=2), axis=1))
+    return km.panel_sense * ang, dist
+
+
+def panel_rotations(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
+    """Signed in-plane rotation (np,) of every panel at current coordinates ``x`` (N, 3)."""
+    return panel_motion(km, x)[0]
 
 
 def panel_distortion(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
@@ -58,8 +64,7 @@ def panel_distortion(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
     >>> float(panel_distortion(km, x).max()) < 1e-12
     True
     """
-    A, B, R = _panel_fits(km, x)
-    return np.sqrt(np.mean(np.sum((B - np.einsum("pij,pkj->pki", R, A)) ** 2, axis=2), axis=1))
+    return panel_motion(km, x)[1]
 
 
 def tip_heights(km: KirigamiModel, x: np.ndarray) -> np.ndarray:
