@@ -1,9 +1,13 @@
-"""Classify many designs at once (periodic boundary): vectorised assembly, batched SVD.
+"""Classify many designs at once: vectorised assembly, batched SVD.
 
 All designs of a batch share one truss template (the combinatorics), so the
 compatibility matrices of a chunk of designs are assembled as one (K, b, n) array and
-factorised by one batched SVD (BLAS kept single-threaded: small matrices). The tests
-after the SVD are vectorised over the designs that need them:
+factorised by one batched SVD (BLAS kept single-threaded: small matrices). Either
+boundary condition of :mod:`kiriskin.mechanism.kirigami` (``boundary="periodic"``, the
+default, or ``"single-cell"``: the isolated 2 × 2 cell on its four rollers) runs this
+way; the rigid-body modes the supports allow are found per design from the batched SVD
+of the trivial motions at the supported dofs. The tests after the SVD are vectorised
+over the designs that need them:
 
 * ``m = 0`` → ``none``;
 * ``m = 1``: the stress forms ``g_k = Dᵀ K_G(t_k) D`` (scalars) for all designs at once;
@@ -32,7 +36,8 @@ import numpy as np
 from kiriskin.design import Design, Designs, design_args, group_by_family, hinge_scale, is_design
 from kiriskin.mechanism._blas import single_threaded
 from kiriskin.mechanism.kirigami import TIP as TIP_TAG
-from kiriskin.mechanism.kirigami import Template, hinge_parameters, positions, template
+from kiriskin.errors import bad_value
+from kiriskin.mechanism.kirigami import BOUNDARIES, Boundary, Template, hinge_parameters, positions, template
 from kiriskin.mechanism.linear import rank_of
 from kiriskin.mechanism.tolerances import FORM_RTOL, RANK_RTOL, RESIDUAL_RTOL, ROUNDOFF_RTOL
 
@@ -76,11 +81,13 @@ def _assemble(tpl: Template, dirs: np.ndarray, Ao: np.ndarray, Lc: np.ndarray) -
 
 
 def classify_designs(designs, *, continuation: bool = True, amplitude: float = 1e-2, chunk: int = 256,
-                     rtol: float = RANK_RTOL, check_admissible: bool = True) -> BatchResult:
-    """Pivots-only verdicts (periodic) of a sequence of designs (any mix of families) or of a
-    :class:`~kiriskin.design.Designs` (results flattened in its order)."""
+                     rtol: float = RANK_RTOL, check_admissible: bool = True,
+                     boundary: Boundary = "periodic") -> BatchResult:
+    """Pivots-only verdicts of a sequence of designs (any mix of families) or of a
+    :class:`~kiriskin.design.Designs` (results flattened in its order); ``boundary`` as in
+    :func:`classify_arrays`."""
     kw = dict(continuation=continuation, amplitude=amplitude, chunk=chunk, rtol=rtol,
-              check_admissible=check_admissible)
+              check_admissible=check_admissible, boundary=boundary)
     if isinstance(designs, (Designs, Design)):
         d = Designs.of(designs).ravel()
         return classify_arrays(d.family, d.wx, d.wy, d.l, d.lam, d.Lx, d.Ly, **kw)
@@ -104,12 +111,23 @@ def _broadcast(wx, wy, l, lam, Lx, Ly):  # noqa: E741
 
 def classify_arrays(family: str, wx=None, wy=None, l=None, lam=None, Lx=1.0, Ly=1.0, *, continuation: bool = True,  # noqa: E741
                     amplitude: float = 1e-2, chunk: int = 256, rtol: float = RANK_RTOL,
-                    check_admissible: bool = True) -> BatchResult:
+                    check_admissible: bool = True, boundary: Boundary = "periodic") -> BatchResult:
     """Pivots-only verdicts for arrays of designs of one family (normalised parameters).
 
     ``family`` may be a :class:`~kiriskin.design.Designs` (or a design) instead of the
-    arrays; results are then flattened in its order.
+    arrays; results are then flattened in its order. ``boundary``: ``"periodic"`` (one
+    periodic cell with variable diagonal strain) or ``"single-cell"`` (the isolated
+    2 × 2 cell on rollers, :mod:`kiriskin.mechanism.kirigami`); the verdict at each design
+    is the one :func:`kiriskin.mechanism.design.design_verdict` gives with that boundary.
+
+    >>> from kiriskin.design import Design
+    >>> d = Design("asymmetric", 0.0, 0.0, (0.15, 0.20, 0.10, 0.30), (0.7853981633974483,) * 4)
+    >>> [(CODES[int(r.verdict[0])], int(r.m[0]), int(r.s[0]))
+    ...  for r in (classify_arrays(d), classify_arrays(d, boundary="single-cell"))]
+    [('none', 0, 8), ('infinitesimal', 1, 5)]
     """
+    if boundary not in BOUNDARIES:
+        raise bad_value("boundary", f"one of {BOUNDARIES}", boundary)
     if is_design(family):
         family, wx, wy, l, lam, Lx, Ly = design_args(Designs.of(family).ravel(), absolute=False)  # noqa: E741
     K, wx, wy, l, lam, Lx, Ly = _broadcast(wx, wy, l, lam, Lx, Ly)  # noqa: E741
@@ -130,13 +148,66 @@ def classify_arrays(family: str, wx=None, wy=None, l=None, lam=None, Lx=1.0, Ly=
         for start in range(0, todo.size, chunk):
             sel = todo[start:start + chunk]
             v, mm, ss, sm, rr = _classify_chunk(family, wx[sel], wy[sel], l[sel], lam[sel], Lx[sel], Ly[sel],
-                                                continuation, amplitude, rtol)
+                                                continuation, amplitude, rtol, boundary)
             verdict[sel], m[sel], s[sel], smin[sel], resid[sel] = v, mm, ss, sm, rr
     return BatchResult(verdict, m, s, smin, resid)
 
 
-def _classify_chunk(family, wx, wy, l, lam, Lx, Ly, continuation, amplitude, rtol):  # noqa: E741
-    tpl = template("pivots", "periodic")
+def _free_dofs(tpl: Template) -> np.ndarray:
+    """Indices of the free dofs in the full vector (nodes, then the two strain unknowns):
+    periodic: every node dof and both strains; single cell: the node dofs not supported."""
+    d, N = tpl.dim, len(tpl.keys)
+    if tpl.periodic:
+        return np.arange(d * N + 2)
+    mask = np.zeros(d * N + 2, bool)
+    mask[: d * N] = True
+    if len(tpl.fixed):
+        mask[tpl.fixed[:, 0] * d + tpl.fixed[:, 1]] = False
+    return np.flatnonzero(mask)
+
+
+def _trivial_motions(tpl: Template, X: np.ndarray, free: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rigid-body motions the supports allow, per design: ``(rbm, T)`` with ``rbm`` (K,)
+    counts and ``T`` (K, n, 3) whose first ``rbm[k]`` columns are an orthonormal basis (in
+    free dofs) for design ``k`` (zeros after them).
+
+    Periodic cell: the two translations (the lattice does not rotate). Single cell: the
+    translations and the rotation about the centroid, minus every combination that moves
+    a supported dof (batched SVD of the motions at the supports), as
+    :func:`kiriskin.mechanism.assembly.trivial_motions` does for one framework.
+    """
+    K, N, d = X.shape
+    n_full = d * N + 2
+    T = np.zeros((K, n_full, 3))
+    T[:, 0:d * N:d, 0] = 1.0
+    T[:, 1:d * N:d, 1] = 1.0
+    if tpl.periodic:
+        out = np.zeros((K, free.size, 3))
+        out[:, :, :2] = T[:, free, :2] / np.sqrt(N)
+        return np.full(K, 2), out
+    c = X.mean(axis=1, keepdims=True)
+    Y = X - c
+    Y = Y / np.maximum(np.abs(Y).max(axis=(1, 2), keepdims=True), np.finfo(float).tiny)
+    T[:, 0:d * N:d, 2] = -Y[:, :, 1]
+    T[:, 1:d * N:d, 2] = Y[:, :, 0]
+    fixed_rows = np.setdiff1d(np.arange(n_full), free)
+    _, sf, Vt = np.linalg.svd(T[:, fixed_rows, :], full_matrices=True)  # (K, 3), (K, 3, 3)
+    keep = np.zeros((K, 3), bool)
+    keep[:, : sf.shape[1]] = sf > rtol * np.maximum(sf.max(axis=1, keepdims=True), 1.0)
+    blocked = keep.sum(axis=1)
+    # rows of Vt after the blocked ones span the allowed combinations
+    allowed = np.arange(3)[None, :] >= blocked[:, None]
+    Tf = T[:, free, :] @ np.transpose(Vt, (0, 2, 1))  # (K, n, 3): combinations in Vt order
+    Tf = Tf * allowed[:, None, :]
+    U, su, _ = np.linalg.svd(Tf, full_matrices=False)
+    rbm = np.sum(su > rtol * np.maximum(su.max(axis=1, keepdims=True), np.finfo(float).tiny), axis=1)
+    out = U * (np.arange(3)[None, None, :] < rbm[:, None, None])
+    return rbm, out
+
+
+def _classify_chunk(family, wx, wy, l, lam, Lx, Ly, continuation, amplitude, rtol, boundary="periodic"):  # noqa: E741
+    tpl = template("pivots", boundary)
+    free = _free_dofs(tpl)
     w, ell, lamh = hinge_parameters(family, wx, wy, l, lam, Lx, Ly)
     X = positions(tpl, w, ell, lamh, Lx, Ly)
     K = X.shape[0]
@@ -144,10 +215,12 @@ def _classify_chunk(family, wx, wy, l, lam, Lx, Ly, continuation, amplitude, rto
     L = np.linalg.norm(r, axis=2)
     Lc = L.mean(axis=1)
     C = _assemble(tpl, r / L[..., None], Ao, Lc)
+    if not tpl.periodic:
+        C = C[:, :, free]
     U, sv, Vt = np.linalg.svd(C, full_matrices=True)
     b, n = C.shape[1], C.shape[2]
     ranks = np.sum(sv > rtol * sv[:, :1], axis=1)
-    rbm = 2  # periodic, no supports: the two translations
+    rbm, T = _trivial_motions(tpl, X, free, rtol)
     m = n - ranks - rbm
     s = b - ranks
     verdict = np.full(K, UNDETERMINED)
@@ -156,11 +229,10 @@ def _classify_chunk(family, wx, wy, l, lam, Lx, Ly, continuation, amplitude, rto
     verdict[m == 0] = NONE
     one = np.flatnonzero(m == 1)
     if one.size:
-        r1 = ranks[one]
-        for rk in np.unique(r1):
-            grp = one[r1 == rk]
-            v, res = _single_mode(tpl, X[grp], r[grp], Ao[grp], L[grp], Lc[grp], U[grp, :, rk:], Vt[grp, rk:, :],
-                                  continuation, amplitude, rtol)
+        for rk, nt in {(int(a), int(c)) for a, c in zip(ranks[one], rbm[one])}:
+            grp = one[(ranks[one] == rk) & (rbm[one] == nt)]
+            v, res = _single_mode(tpl, free, r[grp], Ao[grp], L[grp], Lc[grp], U[grp, :, rk:], Vt[grp, rk:, :],
+                                  T[grp, :, :nt], continuation, amplitude, rtol)
             verdict[grp], resid[grp] = v, res
     many = np.flatnonzero(m >= 2)
     if many.size:
@@ -171,56 +243,62 @@ def _classify_chunk(family, wx, wy, l, lam, Lx, Ly, continuation, amplitude, rto
         for k in many:
             d = Design(family, float(wx[k]), float(wy[k]), tuple(l[k]), tuple(lam[k]), Lx=float(Lx[k]),
                        Ly=float(Ly[k]))
-            verdict[k] = CODES.index(VERDICT_OF[analyse(truss(d), continuation=continuation).classification])
+            fw = truss(d, boundary=boundary)
+            verdict[k] = CODES.index(VERDICT_OF[analyse(fw, continuation=continuation).classification])
     return verdict, m, s, smin, resid
 
 
-def _translations(N: int, n_full: int) -> np.ndarray:
-    T = np.zeros((n_full, 2))
-    T[0:2 * N:2, 0] = 1.0
-    T[1:2 * N:2, 1] = 1.0
-    return T / np.sqrt(N)
+def _single_mode(tpl, free, r, Ao, L, Lc, S, Nt, T, continuation, amplitude, rtol):
+    """Designs with m = 1: stress forms (vectorised), then the batched residual check.
 
-
-def _single_mode(tpl, X, r, Ao, L, Lc, S, Nt, continuation, amplitude, rtol):
-    """Designs with m = 1: stress forms (vectorised), then the batched residual check."""
+    ``S`` (K, b, s) self-stresses, ``Nt`` (K, 1 + rbm, n) the null space (free dofs), ``T``
+    (K, n, rbm) the allowed rigid-body motions.
+    """
     K, b, d = r.shape
     N = len(tpl.keys)
-    T = _translations(N, d * N + 2)
-    Nm = np.transpose(Nt, (0, 2, 1))  # (K, n, 3) null space incl. translations
-    P = Nm - T[None] @ (T.T[None] @ Nm)
+    Nm = np.transpose(Nt, (0, 2, 1))  # (K, n, 1 + rbm) null space incl. rigid-body motions
+    P = Nm - T @ (np.transpose(T, (0, 2, 1)) @ Nm)
     Up, sp_, _ = np.linalg.svd(P, full_matrices=False)
     D = Up[:, :, 0]  # (K, n) the internal mechanism
+    Dfull = np.zeros((K, d * N + 2))
+    Dfull[:, free] = D
     i, j = tpl.bars[:, 0], tpl.bars[:, 1]
-    Du = D[:, : d * N].reshape(K, N, d)
-    W = Du[:, j] - Du[:, i] + D[:, None, d * N:] * Ao / Lc[:, None, None]
+    Du = Dfull[:, : d * N].reshape(K, N, d)
+    W = Du[:, j] - Du[:, i] + Dfull[:, None, d * N:] * Ao / Lc[:, None, None]
     n = r / L[..., None]
     Wp = W - n * np.sum(n * W, axis=2, keepdims=True)
     H = np.sum(Wp * Wp, axis=2) / L  # (K, b)
     g = np.einsum("kbs,kb->ks", S, H)  # (K, s)
-    stable = np.abs(g).max(axis=1) * Lc > FORM_RTOL
+    stable = (np.abs(g).max(axis=1, initial=0.0) * Lc > FORM_RTOL) if g.shape[1] else np.zeros(K, bool)
     verdict = np.where(stable, INFINITESIMAL, UNDETERMINED)
+    if g.shape[1] == 0:  # s = 0: a regular point, the mechanism is finite (as classify.analyse says)
+        verdict = np.full(K, FINITE)
     resid = np.full(K, np.nan)
-    flex = np.flatnonzero(~stable)
+    flex = np.flatnonzero(~stable) if g.shape[1] else np.zeros(0, int)
     if continuation and flex.size:
-        res = _batched_residual(tpl, r[flex], Ao[flex], L[flex], Lc[flex], D[flex], T, amplitude, rtol)
+        res = _batched_residual(tpl, free, r[flex], Ao[flex], L[flex], Lc[flex], D[flex], T[flex], amplitude, rtol)
         resid[flex] = res
         verdict[flex] = np.where(res <= RESIDUAL_RTOL, FINITE, INFINITESIMAL)
     return verdict, resid
 
 
-def _batched_residual(tpl, r0, Ao, L0, Lc, D, T, amplitude, rtol, max_iter: int = 12):
-    """Least constraint residual on ``Dᵀx = a·scale`` for every design (Gauss–Newton)."""
+def _batched_residual(tpl, free, r0, Ao, L0, Lc, D, T, amplitude, rtol, max_iter: int = 12):
+    """Least constraint residual on ``Dᵀx = a·scale`` for every design (Gauss–Newton, free dofs;
+    ``T`` (K, n, rbm) the rigid-body motions held at zero)."""
     K, b, d = r0.shape
     N = len(tpl.keys)
+    n_full = d * N + 2
     scale = np.sqrt(N) * Lc
     x = (amplitude * scale)[:, None] * D
     i, j = tpl.bars[:, 0], tpl.bars[:, 1]
     target = amplitude * scale
+    Tt = np.transpose(T, (0, 2, 1))  # (K, rbm, n)
 
     def vectors(x):
-        u = x[:, : d * N].reshape(K, N, d)
-        return r0 + u[:, j] - u[:, i] + x[:, None, d * N:] * Ao / Lc[:, None, None]
+        xf = np.zeros((K, n_full))
+        xf[:, free] = x
+        u = xf[:, : d * N].reshape(K, N, d)
+        return r0 + u[:, j] - u[:, i] + xf[:, None, d * N:] * Ao / Lc[:, None, None]
 
     def resid(x):
         return np.abs(np.linalg.norm(vectors(x), axis=2) - L0).max(axis=1) / Lc
@@ -232,8 +310,11 @@ def _batched_residual(tpl, r0, Ao, L0, Lc, D, T, amplitude, rtol, max_iter: int 
         rv = vectors(x)
         g = (np.sum(rv * rv, axis=2) - L0 ** 2) / (2 * L0)
         J = _assemble(tpl, rv / L0[..., None], Ao, Lc)
-        M = np.concatenate([J, D[:, None, :], np.broadcast_to(T.T[None], (K, 2, J.shape[2]))], axis=1)
-        rhs = np.concatenate([-g, (target - np.sum(D * x, axis=1))[:, None], -(x @ T)], axis=1)
+        if not tpl.periodic:
+            J = J[:, :, free]
+        M = np.concatenate([J, D[:, None, :], Tt], axis=1)
+        rhs = np.concatenate([-g, (target - np.sum(D * x, axis=1))[:, None], -np.einsum("krn,kn->kr", Tt, x)],
+                             axis=1)
         dx = np.einsum("knb,kb->kn", np.linalg.pinv(M, rcond=rtol), rhs)
         xn = x + dx
         rn = resid(xn)
