@@ -382,6 +382,11 @@ def check_study_mapping(data, source: str, *, cls: type[KiriskinError]) -> None:
                    printable=k != "description")
     if "base" in data and not isinstance(data["base"], (str, dict)):
         raise _err(f"{source}: base", "a catalogue name or a [base] table", data["base"], cls)
+    if "evaluator_options" in data:
+        if not isinstance(data["evaluator_options"], dict):
+            raise _err(f"{source}: evaluator_options", "a table {name = \"value\"}", data["evaluator_options"], cls)
+        for k, v in data["evaluator_options"].items():
+            string(v, f"{source}: evaluator_options.{k}", cls=cls, max_chars=MAX_NAME_CHARS)
     if "derived" in data:
         if not isinstance(data["derived"], dict):
             raise _err(f"{source}: derived", "a table {name = \"expression\"}", data["derived"], cls)

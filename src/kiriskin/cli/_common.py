@@ -66,3 +66,21 @@ def warn_no_mechanism(design, what: str) -> None:
     if not design.has_global_mechanism:
         print(f"warning: {design.label()} has no global mechanism (l1 != l3 or l2 != l4): {what} "
               "closed-form states that do not describe a real motion", file=sys.stderr)
+
+
+def key_values(items, option: str) -> dict[str, str]:
+    """``["name=value", ...]`` (a repeatable option) as a dict; a malformed item is an error
+    naming ``option`` and the item.
+
+    >>> key_values(["boundary=single-cell"], "--evaluator-option")
+    {'boundary': 'single-cell'}
+    """
+    from kiriskin.errors import bad_value
+
+    out: dict[str, str] = {}
+    for item in items or ():
+        name, sep, value = str(item).partition("=")
+        if not sep or not name.strip():
+            raise bad_value(option, "NAME=VALUE", item)
+        out[name.strip()] = value.strip()
+    return out

@@ -25,6 +25,8 @@ def register(sub) -> None:
     p.add_argument("--progress", action="store_true", help="show a progress bar even when not on a terminal")
     p.add_argument("--evaluate", metavar="EVALUATOR", default=None,
                    help="point evaluator instead of the study's own (kinematics, mechanism, friction)")
+    p.add_argument("--evaluator-option", metavar="NAME=VALUE", action="append", default=[],
+                   help="option of the evaluator (repeatable), e.g. boundary=single-cell for mechanism")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON line")
     p.add_argument("--wait", action="store_true",
                    help="if another run is writing the same --out, wait for it (default: refuse at once)")
@@ -35,8 +37,13 @@ def run(args) -> int:
     from kiriskin.maps import presets, store
 
     study = presets.resolve(args.study, resolution=args.resolution)
-    if args.evaluate:
-        study = presets.with_evaluator(study, args.evaluate)
+    if args.evaluate or args.evaluator_option:
+        from kiriskin.cli._common import key_values
+
+        options = key_values(args.evaluator_option, "--evaluator-option") or None
+        if options is not None:
+            options = {**dict(study.evaluator_options), **options} if not args.evaluate else options
+        study = presets.with_evaluator(study, args.evaluate or study.evaluator, options)
     from kiriskin.cli._common import progress_enabled
 
     show = True if args.progress else (False if args.quiet else (progress_enabled(args) or None))

@@ -23,6 +23,8 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help='print {"params": {...}, "value": ...}')
     p.add_argument("--evaluate", metavar="EVALUATOR", default=None,
                    help="point evaluator instead of the study's own (kinematics, mechanism, friction)")
+    p.add_argument("--evaluator-option", metavar="NAME=VALUE", action="append", default=[],
+                   help="option of the evaluator (repeatable), e.g. boundary=single-cell for mechanism")
     p.set_defaults(func=run)
 
 
@@ -31,8 +33,13 @@ def run(args) -> int:
     from kiriskin.maps.optimum import optimum
 
     study = presets.resolve(args.study, resolution=args.resolution)
-    if args.evaluate:
-        study = presets.with_evaluator(study, args.evaluate)
+    if args.evaluate or args.evaluator_option:
+        from kiriskin.cli._common import key_values
+
+        options = key_values(args.evaluator_option, "--evaluator-option") or None
+        if options is not None:
+            options = {**dict(study.evaluator_options), **options} if not args.evaluate else options
+        study = presets.with_evaluator(study, args.evaluate or study.evaluator, options)
     import math
 
     from kiriskin import limits

@@ -45,7 +45,7 @@ from kiriskin import catalogue  # noqa: F401  (doctest)
 from kiriskin.design import Designs, global_mechanism, hinge_scale
 from kiriskin.errors import KiriskinError
 from kiriskin.maps.expr import Expression
-from kiriskin.maps.registry import DEFAULT_BLOCK_POINTS, EvalFunc, Evaluator, Variable, get, names, register  # noqa: F401
+from kiriskin.maps.registry import DEFAULT_BLOCK_POINTS, EvalFunc, Evaluator, Option, Variable, get, names, register  # noqa: F401
 from kiriskin.maps.spec import PARAMS, Study, base_values  # noqa: F401
 from kiriskin.tolerances import ABS_LENGTH_TOL, PARAM_EQ_TOL
 
@@ -128,10 +128,12 @@ def variables(study: Study) -> dict[str, Variable]:
 
 
 def evaluate_points(family: str, params: Mapping[str, np.ndarray], Lx: float = 1.0, Ly: float = 1.0, *,
-                    evaluator: str = "kinematics", derived: tuple[tuple[str, str], ...] = ()
-                    ) -> dict[str, np.ndarray]:
-    """Evaluate flat parameter arrays; derived expressions see variables and parameters."""
-    out = get(evaluator).func(family, params, Lx, Ly)
+                    evaluator: str = "kinematics", derived: tuple[tuple[str, str], ...] = (),
+                    options: "Mapping[str, str] | tuple[tuple[str, str], ...]" = ()) -> dict[str, np.ndarray]:
+    """Evaluate flat parameter arrays; derived expressions see variables and parameters.
+    ``options``: the evaluator's keyword options (:meth:`Evaluator.resolve_options`)."""
+    e = get(evaluator)
+    out = e.func(family, params, Lx, Ly, **e.resolve_options(options))
     if derived:
         ns = {**params, **out}
         for name, text in derived:
@@ -146,7 +148,7 @@ def evaluate_points(family: str, params: Mapping[str, np.ndarray], Lx: float = 1
 def evaluate_study_points(study: Study, params: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Evaluate arbitrary points of a study (parameters already expanded for ties)."""
     return evaluate_points(study.base.family, params, study.base.Lx, study.base.Ly,
-                           evaluator=study.evaluator, derived=study.derived)
+                           evaluator=study.evaluator, derived=study.derived, options=study.evaluator_options)
 
 
 def evaluate_block(study: Study, block: tuple[slice, ...], coords=None) -> dict[str, np.ndarray]:

@@ -2,10 +2,16 @@
 
 A thin adapter from the map machinery (flat arrays of the ten normalised parameters,
 :mod:`kiriskin.maps.evaluate`) to the batched, vectorised classification of
-:func:`kiriskin.mechanism.batch.classify_arrays` (periodic cell, pivots-only truss,
-first-order test and the batched continuation check). Nothing of the mechanism
-analysis is reimplemented here; the verdict at a point is the one
-:func:`kiriskin.mechanism.design.design_verdict` gives the design at that point.
+:func:`kiriskin.mechanism.batch.classify_arrays` (pivots-only truss, first-order test
+and the batched continuation check). Nothing of the mechanism analysis is
+reimplemented here; the verdict at a point is the one
+:func:`kiriskin.mechanism.design.design_verdict` gives the design at that point with
+the same boundary.
+
+Option (a study's ``evaluator_options``, ``kiriskin map --evaluator-option``):
+``boundary = "periodic"`` (default: one periodic cell, variable diagonal strain) or
+``"single-cell"`` (the isolated 2 × 2 cell on rollers, :mod:`kiriskin.mechanism.kirigami`);
+both are batched over the block. The map's ``evaluator_options`` attribute records it.
 
 =============  =====  ========================================================================
 variable       dtype  meaning
@@ -36,6 +42,9 @@ evaluator (at import of :mod:`kiriskin.maps.evaluate`) stays cheap.
 >>> r = mechanism_points("asymmetric", p)
 >>> [CODES[c] for c in r["verdict"]], r["m"].tolist(), r["s"].tolist()
 (['finite', 'none', 'inadmissible'], [1, 0, 0], [9, 8, 0])
+>>> r = mechanism_points("asymmetric", p, boundary="single-cell")  # the isolated cell's counts
+>>> [CODES[c] for c in r["verdict"]], r["m"].tolist(), r["s"].tolist()
+(['finite', 'none', 'inadmissible'], [1, 0, 0], [5, 4, 0])
 """
 
 from __future__ import annotations
@@ -45,7 +54,7 @@ from typing import Mapping
 import numpy as np
 
 from kiriskin.design import Designs
-from kiriskin.maps.registry import Evaluator, Variable, register
+from kiriskin.maps.registry import Evaluator, Option, Variable, register
 
 #: Verdict names by code, identical to :data:`kiriskin.mechanism.batch.CODES` (checked by
 #: the tests; repeated here so the variable attrs need no import of the mechanism package).
@@ -54,7 +63,8 @@ CODES: tuple[str, ...] = ("none", "infinitesimal", "finite", "undetermined", "in
 MECHANISM_VARIABLES: dict[str, Variable] = {
     "admissible": Variable("bool", "1", "admissible: no panel or flap overlap (complete condition set)"),
     "verdict": Variable(
-        "int8", "1", "mechanism verdict of the pivots-only truss (periodic cell)", "verdict",
+        "int8", "1", "mechanism verdict of the pivots-only truss (boundary: the evaluator_options attribute)",
+        "verdict",
         {"flag_values": np.arange(len(CODES), dtype=np.int8), "flag_meanings": " ".join(CODES),
          "method": "kiriskin.mechanism.batch.classify_arrays (first-order test, batched continuation)"}),
     "m": Variable("int16", "1", "internal mechanisms m of the pivots-only truss (0 where inadmissible)", "m"),
@@ -62,8 +72,15 @@ MECHANISM_VARIABLES: dict[str, Variable] = {
 }
 
 
-def mechanism_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, Ly: float = 1.0
-                     ) -> dict[str, np.ndarray]:
+#: The evaluator's options (the first choice is the default).
+MECHANISM_OPTIONS: dict[str, Option] = {
+    "boundary": Option(("periodic", "single-cell"),
+                       "truss boundary condition: one periodic cell, or the isolated 2 x 2 cell on rollers"),
+}
+
+
+def mechanism_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, Ly: float = 1.0, *,
+                     boundary: str = "periodic") -> dict[str, np.ndarray]:
     """The ``"mechanism"`` evaluator (see the module docstring).
 
     Parameters
@@ -74,6 +91,8 @@ def mechanism_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, 
         arrays of one length.
     Lx, Ly : float
         Panel sizes.
+    boundary : {"periodic", "single-cell"}
+        The truss's boundary condition (:mod:`kiriskin.mechanism.kirigami`).
 
     Returns
     -------
@@ -86,7 +105,7 @@ def mechanism_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, 
     d = Designs.from_params(family, p, Lx, Ly)
     if d.size == 0:
         return {k: np.empty(0, dtype=v.dtype) for k, v in MECHANISM_VARIABLES.items()}
-    r = classify_arrays(d, continuation=True, check_admissible=True)
+    r = classify_arrays(d, continuation=True, check_admissible=True, boundary=boundary)
     return {
         "admissible": r.verdict != INADMISSIBLE,
         "verdict": r.verdict.astype(np.int8),
@@ -97,5 +116,7 @@ def mechanism_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, 
 
 MECHANISM = register(Evaluator(
     "mechanism", mechanism_points, MECHANISM_VARIABLES,
-    "pivots-only mechanism verdict of the periodic cell (paper Appendix A, kiriskin.mechanism.batch)",
-    block_points=256, read_at="flat state (theta = 0): linear and second-order analysis, then continuation"))
+    "pivots-only mechanism verdict, periodic cell or isolated single cell (paper Appendix A, "
+    "kiriskin.mechanism.batch)",
+    block_points=256, read_at="flat state (theta = 0): linear and second-order analysis, then continuation",
+    options=MECHANISM_OPTIONS))

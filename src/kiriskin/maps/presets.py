@@ -104,13 +104,18 @@ def resolve(spec: "str | Path | Study", resolution: int | None = None) -> Study:
     return study.with_resolution(resolution) if resolution else study
 
 
-def with_evaluator(study: Study, evaluator: str) -> Study:
+def with_evaluator(study: Study, evaluator: str, options=None) -> Study:
     """The same study evaluated by another registered evaluator (e.g. ``"friction"``); derived
     quantities that name variables the new evaluator does not produce are dropped.
+    ``options`` (``{name: value}``) become the study's ``evaluator_options`` (checked
+    against the evaluator); without them the study keeps those of its options the new
+    evaluator declares.
 
     >>> s = with_evaluator(get("study-d", 3), "friction")
     >>> s.evaluator, s.derived
     ('friction', ())
+    >>> with_evaluator(s, "mechanism", {"boundary": "single-cell"}).evaluator_options
+    (('boundary', 'single-cell'),)
     """
     from dataclasses import replace
 
@@ -119,9 +124,15 @@ def with_evaluator(study: Study, evaluator: str) -> Study:
     from kiriskin.maps.registry import get as get_evaluator
     from kiriskin.maps.spec import PARAMS
 
-    known = set(get_evaluator(evaluator).variables) | set(PARAMS)  # an unknown name is refused here
+    e = get_evaluator(evaluator)  # an unknown name is refused here
+    if options is None:
+        opts = tuple((k, v) for k, v in study.evaluator_options if k in e.options)
+    else:
+        opts = tuple(dict(options).items())
+    e.resolve_options(opts)  # names and values checked now
+    known = set(e.variables) | set(PARAMS)
     derived = []
     for name, text in study.derived:
         if set(Expression(text).names) <= known | {n for n, _ in derived}:
             derived.append((name, text))
-    return replace(study, evaluator=evaluator, derived=tuple(derived))
+    return replace(study, evaluator=evaluator, derived=tuple(derived), evaluator_options=opts)

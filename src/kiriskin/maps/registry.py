@@ -29,17 +29,40 @@ class Variable:
     extra: Mapping[str, object] = field(default_factory=dict)
 
 
-EvalFunc = Callable[[str, Mapping[str, np.ndarray], float, float], dict[str, np.ndarray]]
+EvalFunc = Callable[..., dict[str, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class Option:
+    """One keyword option of an evaluator: its allowed values (strings), the first the default.
+
+    >>> Option(("periodic", "single-cell")).default
+    'periodic'
+    """
+
+    choices: tuple[str, ...]
+    help: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.choices:
+            raise KiriskinError("an evaluator Option needs at least one choice, got ()")
+        object.__setattr__(self, "choices", tuple(str(c) for c in self.choices))
+
+    @property
+    def default(self) -> str:
+        return self.choices[0]
 
 
 @dataclass(frozen=True)
 class Evaluator:
-    """A named point evaluation: ``func(family, params, Lx, Ly) -> {variable: array}``.
+    """A named point evaluation: ``func(family, params, Lx, Ly, **options) -> {variable: array}``.
 
     ``params`` maps each of the ten normalised parameter names to a flat float array
     (all of one length); the returned arrays have that length and the dtypes of
     ``variables``. ``func`` must be a pure, deterministic, module-level function
-    (it runs on Dask workers).
+    (it runs on Dask workers). ``options`` declares the keyword options ``func`` takes
+    (a study sets them in ``evaluator_options``); every declared option is passed, at its
+    default when the study does not set it.
     """
 
     name: str
@@ -51,6 +74,31 @@ class Evaluator:
     block_points: int = DEFAULT_BLOCK_POINTS
     #: where each design is read (stored in the Dataset's ``read_at`` attribute)
     read_at: str = "theta of maximum positive eps_x (paper Section 3.2)"
+    #: keyword options of ``func`` (name -> :class:`Option`)
+    options: Mapping[str, Option] = field(default_factory=dict)
+
+    def resolve_options(self, options: "Mapping[str, str] | tuple[tuple[str, str], ...]" = ()) -> dict[str, str]:
+        """Every declared option's value: ``options`` checked (names and values), defaults filled in.
+
+        >>> from kiriskin.maps.evaluate import get
+        >>> get("mechanism").resolve_options({"boundary": "single-cell"})
+        {'boundary': 'single-cell'}
+        >>> get("mechanism").resolve_options()
+        {'boundary': 'periodic'}
+        """
+        given = dict(options.items() if isinstance(options, Mapping) else options)
+        unknown = sorted(set(given) - set(self.options))
+        if unknown:
+            raise KiriskinError(f"evaluator option(s) {unknown} must be one of {sorted(self.options)} "
+                                f"(the options of evaluator {self.name!r})")
+        out = {}
+        for name, opt in self.options.items():
+            value = str(given.get(name, opt.default))
+            if value not in opt.choices:
+                raise KiriskinError(f"evaluator option {name!r} of {self.name!r} must be one of {list(opt.choices)}, "
+                                    f"got {value!r}")
+            out[name] = value
+        return out
 
 
 _REGISTRY: dict[str, Evaluator] = {}

@@ -263,8 +263,10 @@ class Study:
     ``derived`` maps a new variable name to an expression over the evaluated
     variables and the parameters (see :mod:`kiriskin.maps.expr`), e.g.
     ``{"asym": "A2 - A4"}``. ``evaluator`` names the point evaluation
-    (:mod:`kiriskin.maps.evaluate`; ``"kinematics"`` by default). ``markers`` are
-    catalogue names drawn on the maps.
+    (:mod:`kiriskin.maps.evaluate`; ``"kinematics"`` by default) and
+    ``evaluator_options`` its keyword options as ``{name: value}`` (strings, e.g.
+    ``{"boundary": "single-cell"}`` for ``"mechanism"``; checked against the evaluator
+    when evaluated). ``markers`` are catalogue names drawn on the maps.
     """
 
     name: str
@@ -275,6 +277,7 @@ class Study:
     evaluator: str = "kinematics"
     description: str = ""
     markers: tuple[str, ...] = ()
+    evaluator_options: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.base, Design):
@@ -307,6 +310,12 @@ class Study:
             Expression(v)  # syntax check now, names checked at evaluation
         object.__setattr__(self, "derived", derived)
         object.__setattr__(self, "markers", tuple(self.markers))
+        opts = self.evaluator_options
+        opts = tuple(sorted((str(k), str(v)) for k, v in (opts.items() if isinstance(opts, Mapping) else opts)))
+        for k, _ in opts:
+            if not _NAME_RE.match(k):
+                raise _bad("evaluator_options name", "a Python-style identifier", k)
+        object.__setattr__(self, "evaluator_options", opts)
 
     # shape -------------------------------------------------------------------
     @property
@@ -382,6 +391,8 @@ class Study:
         if self.description:
             d["description"] = self.description
         d["evaluator"] = self.evaluator
+        if self.evaluator_options:
+            d["evaluator_options"] = dict(self.evaluator_options)
         d["base"] = self.base.to_dict()
         d["axis"] = [ax.to_dict() for ax in self.axes]
         if self.sampling is not None:
@@ -400,7 +411,8 @@ class Study:
     def from_dict(cls, d: Mapping, source: str = "<study>") -> "Study":
         if not isinstance(d, Mapping):
             raise StudyError(f"{source}: a study must be a table of keys, got {type(d).__name__}")
-        allowed = {"name", "description", "evaluator", "base", "axis", "sampling", "derived", "markers"}
+        allowed = {"name", "description", "evaluator", "evaluator_options", "base", "axis", "sampling", "derived",
+                   "markers"}
         unknown = sorted(set(d) - allowed)
         if unknown:
             raise StudyError(f"{source}: unknown key(s) {unknown}; allowed keys are {sorted(allowed)}")
@@ -428,7 +440,8 @@ class Study:
                    axes=tuple(Axis.from_dict(a, source) for a in axes), sampling=sampling,
                    derived=tuple(dict(d.get("derived", {})).items()),
                    evaluator=str(d.get("evaluator", "kinematics")),
-                   description=str(d.get("description", "")), markers=tuple(d.get("markers", ())))
+                   description=str(d.get("description", "")), markers=tuple(d.get("markers", ())),
+                   evaluator_options=tuple(dict(d.get("evaluator_options", {})).items()))
 
     @classmethod
     def from_json(cls, text: str) -> "Study":
@@ -533,7 +546,7 @@ def study_to_toml(study: Study) -> str:
     """TOML text that :func:`study_from_toml` reads back to an equal study."""
     d = study.to_dict()
     lines = []
-    for k in ("name", "description", "evaluator", "markers", "derived"):
+    for k in ("name", "description", "evaluator", "evaluator_options", "markers", "derived"):
         if k in d:
             lines.append(f"{k} = {_toml_scalar(d[k])}")
     lines.append("\n[base]")

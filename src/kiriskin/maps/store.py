@@ -82,6 +82,7 @@ def dataset_attrs(study: Study) -> dict:
     from kiriskin import __version__
 
     fixed = study.fixed
+    options = _evaluator(study).resolve_options(study.evaluator_options)
     return {
         "Conventions": netcdf.CONVENTIONS,
         "title": f"kiriskin design map: {study.name}",
@@ -98,6 +99,7 @@ def dataset_attrs(study: Study) -> dict:
         "unit": study.base.unit,
         "study": study.to_json(),
         "kiriskin_version": __version__,
+        **({"evaluator_options": ", ".join(f"{k} = {v}" for k, v in options.items())} if options else {}),
     }
 
 

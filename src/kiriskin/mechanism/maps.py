@@ -125,8 +125,7 @@ def _draw_on(ax, nm: NestedMap, markers: dict[str, str] | None = None) -> None:
     from matplotlib.colors import ListedColormap
 
     n1, n2, n3, n4 = nm.verdict.shape
-    cmap = ListedColormap([COLOURS[c] for c in CODES])
-    cmap.set_bad("#d0d0d0")
+    cmap = ListedColormap([COLOURS[c] for c in CODES]).with_extremes(bad="#d0d0d0")
     ax.imshow(np.ma.masked_invalid(_image(nm)), cmap=cmap, vmin=-0.5, vmax=len(CODES) - 0.5, origin="lower",
               interpolation="nearest")
     ax.set_xticks([a * (n3 + 1) + (n3 - 1) / 2 for a in range(n1)], [f"{v:.2f}" for v in nm.axes[0]])
