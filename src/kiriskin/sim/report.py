@@ -22,6 +22,7 @@ from __future__ import annotations
 import csv
 import logging
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -198,8 +199,67 @@ def write_netcdf(path, result: Result) -> Path:
     return Path(path)
 
 
-def plot_cell(results: dict[str, Result], out: Path) -> list[Path]:
-    """Stress–strain, strains vs θ (against the closed form) and heights vs θ for cell results."""
+#: A cell run is on the closed-form branch while every strain stays within this fraction of the
+#: closed-form strain range of Eq. (3) (at the measured θ) ...
+STRAIN_DEPARTURE_TOL = 0.02
+#: ... and every hinge type's height within this fraction of its closed-form maximum (Eq. (4));
+#: the tolerances of the simulator's kinematics tests (tests/test_sim_kirigami.py).
+HEIGHT_DEPARTURE_TOL = 0.05
+
+
+@dataclass(frozen=True)
+class Departure:
+    """How far a cell run is from the closed-form kinematics, measured at its own θ.
+
+    ``strain``: ``max |ε_sim − ε_closed(θ_sim)|`` over εx and εy and the increments, over the
+    closed-form strain range ``ptp(εx, εy, 0)``; ``eps_y`` the same for εy alone; ``height``:
+    the worst hinge type's ``max |h_sim − h_closed| / max h_closed``.
+    """
+
+    strain: float
+    eps_y: float
+    height: float
+
+    @property
+    def on_closed_form(self) -> bool:
+        return self.strain <= STRAIN_DEPARTURE_TOL and self.height <= HEIGHT_DEPARTURE_TOL
+
+
+def closed_form_departure(result: Result) -> Departure | None:
+    """:class:`Departure` of a cell or sheet run from Eq. (3)/(4); ``None`` for a tube or a
+    design without the global mechanism (no closed form to leave)."""
+    km = result.km
+    if km.layout == "tube" or not km.design.has_global_mechanism:
+        return None
+    o = result.obs
+    cf = closed_form(km.design.with_(Lx=1.0, Ly=1.0, unit="1"), o.theta)
+    span = max(float(np.ptp(np.r_[cf.eps_x, cf.eps_y, 0.0])), 1e-12)
+    ex = float(np.max(np.abs(o.eps_x - cf.eps_x))) / span
+    ey = float(np.max(np.abs(o.eps_y - cf.eps_y))) / span
+    hmax = np.maximum(np.nanmax(cf.h, axis=0), 1e-12)
+    height = float(np.nanmax(np.nanmax(np.abs(o.h - cf.h), axis=0) / hmax))
+    return Departure(max(ex, ey), ey, height)
+
+
+def branch_label(name: str, result: Result, *, panels: str = "") -> str:
+    """A figure label that says when a run has left the closed form: ``name`` itself while the
+    run follows Eq. (3)/(4) (:data:`STRAIN_DEPARTURE_TOL`, :data:`HEIGHT_DEPARTURE_TOL`),
+    else e.g. ``"AN (free panels, off the closed form: eps_y 98 %, heights 98 % off)"``.
+    ``panels`` (e.g. ``"free panels"``) is said in the label only then."""
+    dep = closed_form_departure(result)
+    if dep is None or dep.on_closed_form:
+        return name
+    what = f"{panels}, " if panels else ""
+    return (f"{name} ({what}off the closed form: eps_y {100 * dep.eps_y:.0f} %, heights "
+            f"{100 * dep.height:.0f} % off)")
+
+
+def plot_cell(results: dict[str, Result], out: Path, *, panels: str = "") -> list[Path]:
+    """Stress–strain, strains vs θ (against the closed form) and heights vs θ for cell results.
+
+    Runs that leave the closed form are labelled so (:func:`branch_label`, ``panels`` e.g.
+    ``"free panels"``), never by the design's name alone."""
+    labels = {name: branch_label(name, r, panels=panels) for name, r in results.items()}
     import matplotlib
 
     matplotlib.use("Agg")
@@ -208,11 +268,11 @@ def plot_cell(results: dict[str, Result], out: Path) -> list[Path]:
     files = []
     fig, ax = plt.subplots(figsize=(5, 4))
     for name, r in results.items():
-        ax.plot(r.obs.eps_x, r.obs.stress * 1e3, label=name)
+        ax.plot(r.obs.eps_x, r.obs.stress * 1e3, label=labels[name])
     ax.set_xlabel(r"$\varepsilon_x$")
     ax.set_ylabel("stress (kPa)")
     ax.set_yscale("symlog", linthresh=1.0)
-    ax.legend()
+    ax.legend(fontsize=7)
     ax.set_title("periodic cells: stress-strain")
     f = out / "sim_cells_stress_strain.png"
     with atomic_path(f) as tmp:
@@ -232,7 +292,7 @@ def plot_cell(results: dict[str, Result], out: Path) -> list[Path]:
         if d.has_global_mechanism:
             a.plot(t, cf.eps_x, "k-", lw=1, label="closed form")
             a.plot(t, cf.eps_y, "k--", lw=1)
-        a.set_title(name)
+        a.set_title(labels[name].replace(" (", "\n(", 1), fontsize=8 if labels[name] != name else 10)
         a.set_xlabel(r"$\theta$ (rad)")
         a = axes[1, j]
         for i in range(4):
@@ -304,7 +364,7 @@ def demo_step(out_dir: Path) -> list[Path]:
         cells[label] = r
         files.append(write_csv(out / f"cell_{stem}.csv", r))
         log.info("cell %s: %d increments, completed=%s", label, r.path.n, r.path.completed)
-    files += plot_cell(cells, out)
+    files += plot_cell(cells, out, panels="free panels")
     files += write_series(out / "vtk", "cell_SN", cells["SN"].km.model, cells["SN"].path, every=2)
     tube = run_tube(catalogue.get("SN"), n_axial=3, n_circ=4, displacement=10.0, n_increments=10)
     files.append(write_csv(out / "tube_SN.csv", tube))
