@@ -202,3 +202,24 @@ def test_map_cli_evaluator_option(tmp_path, capsys):
     assert main(["map", str(f), "--out", str(tmp_path / "x.nc"), "--evaluator-option", "boundary"]) != 0
     assert "--evaluator-option must satisfy NAME=VALUE, got 'boundary'" in capsys.readouterr().err
     assert not (tmp_path / "x.nc").exists()
+
+
+def test_report_page_shows_both_boundaries_from_maps_json(tmp_path):
+    from kiriskin.report_html import write_index_html
+
+    (tmp_path / "mechanism").mkdir()
+    c = {v: 0 for v in CODES}
+    rec = {"n": 7, "n_of": {"a": 7, "b": 5}, "counts": {"a": {**c, "finite": 49, "none": 2352},
+                                                        "b": {**c, "finite": 625}},
+           "counts_single_cell": {"a": {**c, "finite": 49, "infinitesimal": 4, "none": 2348},
+                                  "b": {**c, "finite": 625}}}
+    (tmp_path / "mechanism" / "maps.json").write_text(json.dumps(rec), encoding="utf-8")
+    page = write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8")
+    fig11 = page[page.index('id="fig11"'):page.index('id="fab"')]
+    assert "7⁴ designs: finite mechanisms" in fig11 and "5⁴ designs: finite mechanisms" in fig11
+    assert "<td class=num>0 / 4</td>" in fig11
+    # a maps.json of the periodic-only layout (one n, no single-cell counts) still reads
+    old = {"n": 5, "counts": rec["counts"]}
+    (tmp_path / "mechanism" / "maps.json").write_text(json.dumps(old), encoding="utf-8")
+    page = write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8")
+    assert "5⁴ designs: finite mechanisms" in page and "0 / 4" not in page

@@ -483,16 +483,26 @@ def _fig11(pg: _Page, *, verdicts: bool = True) -> None:
     maps = _json(pg.out / "mechanism" / "maps.json")
     if maps:
         n = maps["n"]
+        na, nb = maps.get("n_of", {}).get("a", n), maps.get("n_of", {}).get("b", n)
         c = maps["counts"]
-        rows = [Row(f"(a) lengths 0.1–0.4, {n}⁴ designs: finite mechanisms", n * n, c["a"].get("finite"),
+        rows = [Row(f"(a) lengths 0.1–0.4, {na}⁴ designs: finite mechanisms", na * na, c["a"].get("finite"),
                     "paper's rule: exactly the ℓ̄1 = ℓ̄3, ℓ̄2 = ℓ̄4 points"),
-                Row(f"(b) angles π/32–π/4, ℓ̄ = 0.3, {n}⁴ designs: finite mechanisms", n ** 4, c["b"].get("finite"),
+                Row(f"(b) angles π/32–π/4, ℓ̄ = 0.3, {nb}⁴ designs: finite mechanisms", nb ** 4, c["b"].get("finite"),
                     "paper: 'hinge angles can all be chosen independently'")]
+        one = maps.get("counts_single_cell")
+        if one:
+            rows.append(Row(f"(a) {na}⁴ designs: infinitesimal, periodic cell / isolated single cell",
+                            "pink points (count not given)",
+                            f"{c['a'].get('infinitesimal')} / {one['a'].get('infinitesimal')}",
+                            "single cell on rollers: non-parallelogram designs where the periodic cell has no "
+                            "mechanism (docs/mechanism.md)"))
         pg.add(comparison_table(rows))
     else:
         pg.missing("nested mechanism maps not computed in this run (mechanism step)")
-    pg.figure("mechanism/fig11a.png", "Fig. 11(a): nested map over ℓ̄1..4 (finite / infinitesimal / none).")
-    pg.figure("mechanism/fig11b.png", "Fig. 11(b): nested map over λ1..4 at ℓ̄ = 0.3.")
+    pg.figure("mechanism/fig11a.png", "Fig. 11(a): nested map over ℓ̄1..4 (finite / infinitesimal / none), "
+              "periodic cell and isolated single cell side by side; the paper's examples (c)-(e) circled.")
+    pg.figure("mechanism/fig11b.png", "Fig. 11(b): nested map over λ1..4 at ℓ̄ = 0.3, both boundary conditions; "
+              "example (f) circled.")
     ver = _json(pg.out / "mechanism" / "verdicts.json")
     if ver:
         pg.add(_table(["design", "verdict", "local mechanisms", "m", "s", "reason"],

@@ -176,7 +176,7 @@ def draw(nm: NestedMap, path: str | Path, *, markers: bool = False) -> Path:
     _legend(ax, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130)
+        fig.savefig(tmp, dpi=130, bbox_inches="tight")
     plt.close(fig)
     return Path(path)
 
@@ -214,6 +214,6 @@ def draw_side_by_side(maps: "list[NestedMap] | tuple[NestedMap, ...]", path: str
     _legend(fig, loc="center right")
     fig.tight_layout(rect=(0, 0, 1 - 1.5 / (6.2 * len(maps) + 1.6), 1))
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return Path(path)
