@@ -1,4 +1,5 @@
-"""Lab data: read, reduce and compare the paper's experiments (paper Appendix B, SPEC §6).
+"""Lab data: read, reduce and compare the paper's experiments (paper Appendix D, which its text
+calls Appendix B; SPEC §6).
 
 Three kinds of experiment, each with a reader, a reduction and a comparison plot:
 

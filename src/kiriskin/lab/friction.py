@@ -1,7 +1,8 @@
 """Friction tests: strokes, steady force, static peak, stick-slip peaks and anisotropy.
 
 A friction trial drags an opened tube along a rough surface up and down (paper
-Appendix B: ±3 cm at 1 mm/s, three trials). The reduction, step by step
+Appendix D, which its text calls B: ±3 cm at 1 mm/s, three trials; the surface at
+d ≈ 3.2 cm from the axis, printed "3.2 mm", SPEC §6). The reduction, step by step
 (``docs/lab.md`` has the figures of merit and their propagation):
 
 1. **Strokes.** The turning points of the displacement are its maxima and minima with

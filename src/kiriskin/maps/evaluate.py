@@ -45,7 +45,8 @@ from kiriskin import catalogue  # noqa: F401  (doctest)
 from kiriskin.design import Designs, global_mechanism, hinge_scale
 from kiriskin.errors import KiriskinError
 from kiriskin.maps.expr import Expression
-from kiriskin.maps.registry import DEFAULT_BLOCK_POINTS, EvalFunc, Evaluator, Option, Variable, get, names, register  # noqa: F401
+from kiriskin.maps.registry import (DEFAULT_BLOCK_POINTS, EvalFunc, Evaluator, Option, Variable, get,  # noqa: F401
+                                    names, register)
 from kiriskin.maps.spec import PARAMS, Study, base_values  # noqa: F401
 from kiriskin.tolerances import ABS_LENGTH_TOL, PARAM_EQ_TOL
 
