@@ -8,7 +8,10 @@ Compares in the same run:
   prestress test);
 * straightforward: per design, build the framework, fill a dense compatibility matrix
   bar by bar in Python, one ``numpy.linalg.svd`` (default BLAS threading), the forms
-  and the same first-order test.
+  and the same first-order test;
+* the single-cell boundary: batched (``classify_arrays(..., boundary="single-cell")``,
+  with the continuation check) against the per-design route it replaces in the maps
+  (:func:`kiriskin.mechanism.classify.analyse` of each design's single-cell truss).
 
 Designs: random asymmetric designs (w = 0, ℓ̄ in 0.1–0.4, λ in 0.1–π/4) where a
 quarter have ℓ1 = ℓ3, ℓ2 = ℓ4 (so every branch of the classification is exercised).
@@ -85,6 +88,15 @@ def main() -> None:
     print(f"pivots-only, batched, first-order test: {r_first:8.0f} designs/s (target >= 2000)")
     print(f"pivots-only, batched, + continuation  : {r_cont:8.0f} designs/s")
     print(f"pivots-only, per-design dense         : {r_naive:8.0f} designs/s   ratio {r_first / r_naive:.1f}x")
+    from kiriskin.mechanism.classify import analyse
+
+    r_one = rate(lambda: classify_arrays("asymmetric", 0.0, 0.0, L, lam, continuation=True, check_admissible=False,
+                                         boundary="single-cell"), K)
+    Ko = 200
+    r_one_loop = rate(lambda: [analyse(truss(Design("asymmetric", 0.0, 0.0, tuple(L[k]), tuple(lam[k])),
+                                             boundary="single-cell")) for k in range(Ko)], Ko)
+    print(f"single cell, batched, + continuation  : {r_one:8.0f} designs/s")
+    print(f"single cell, per-design analyse       : {r_one_loop:8.0f} designs/s   ratio {r_one / r_one_loop:.1f}x")
     Kf = 400
     full_truss_arrays("asymmetric", 0.0, 0.0, L[:10], lam[:10])
     r_full = rate(lambda: full_truss_arrays("asymmetric", 0.0, 0.0, L[:Kf], lam[:Kf]), Kf)
