@@ -223,3 +223,31 @@ def test_report_page_shows_both_boundaries_from_maps_json(tmp_path):
     (tmp_path / "mechanism" / "maps.json").write_text(json.dumps(old), encoding="utf-8")
     page = write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8")
     assert "5⁴ designs: finite mechanisms" in page and "0 / 4" not in page
+
+
+@pytest.mark.parametrize("keep", [4, 2, 1, 0])
+def test_batched_rigid_body_modes_equal_the_framework_routine(keep):
+    """The batched trivial motions (used by the single cell) against
+    assembly.trivial_motions, also for weaker supports than the four rollers (rbm > 0)."""
+    from dataclasses import replace
+
+    from kiriskin.mechanism.assembly import dof_map
+    from kiriskin.mechanism.batch import _free_dofs, _trivial_motions
+    from kiriskin.mechanism.framework import Framework
+    from kiriskin.mechanism.kirigami import positions, template
+    from kiriskin.geometry import per_hinge
+
+    ds = [Design("asymmetric", 0.0, 0.0, lv, (PI / 4,) * 4) for lv in ISSUE_EXAMPLES + [(0.3,) * 4]]
+    tpl = template("pivots", "single-cell")
+    tpl = replace(tpl, fixed=tpl.fixed[:keep])
+    free = _free_dofs(tpl)
+    X = np.concatenate([positions(tpl, *per_hinge(d)) for d in ds])
+    rbm, T = _trivial_motions(tpl, X, free, 1e-9)
+    for k in range(len(ds)):
+        fw = Framework(nodes=X[k], bars=tpl.bars, fixed=tpl.fixed)
+        R = trivial_motions(fw, dof_map(fw))
+        assert rbm[k] == R.shape[1] == {4: 0, 2: 1, 1: 2, 0: 3}[keep]
+        Tk = T[k, :, : rbm[k]]
+        # the same subspace: orthonormal bases whose projectors agree
+        np.testing.assert_allclose(Tk @ Tk.T, R @ R.T, atol=1e-12)
+        assert np.abs(T[k, :, rbm[k]:]).max(initial=0.0) == 0.0
