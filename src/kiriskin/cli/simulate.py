@@ -154,7 +154,7 @@ def _run_design(args) -> int:
 
             write_series(Path(args.vtk), f"{safe_stem(d.label())}_{r.km.layout}", r.km.model, r.path)
         o = r.obs
-        warnings = _plausibility(r, preset)
+        warnings = _plausibility(r, preset) + _branch_warnings(r)
         for w in warnings:
             print(f"warning: {d.label()}: {w}", file=sys.stderr)
         status = "completed" if r.path.completed else f"stopped early: {r.path.message}"
@@ -212,15 +212,20 @@ def _plausibility(r, preset) -> list[str]:
                        "linear-elastic bars without yield or fracture do not describe it")
     if not r.km.design.has_global_mechanism:
         out.append("the design has no global mechanism: it deforms by stretching and bending, not by folding")
+    return out
+
+
+def _branch_warnings(r) -> list[str]:
+    """A warning when a cell or sheet run has left the closed-form kinematics (its branch)."""
     from kiriskin.sim.report import closed_form_departure
 
     dep = closed_form_departure(r)
-    if dep is not None and not dep.on_closed_form:
-        out.append(f"the path left the closed form (eps_y off by {100 * dep.eps_y:.0f} % of the strain range, "
-                   f"tip heights by {100 * dep.height:.0f} % of their maxima): another branch than the mechanism "
-                   "of Eq. (3)/(4), e.g. free panels tilting out of plane (docs/simulator.md, 'Free-panel AN "
-                   "and AP'); --ridge-ratio 0 (the paper's connectors) or --planar follow the closed form")
-    return out
+    if dep is None or dep.on_closed_form:
+        return []
+    return [f"the path left the closed form (eps_y off by {100 * dep.eps_y:.0f} % of the strain range, "
+            f"tip heights by {100 * dep.height:.0f} % of their maxima): another branch than the mechanism "
+            "of Eq. (3)/(4), e.g. free panels tilting out of plane (docs/simulator.md, 'Free-panel AN "
+            "and AP'); --ridge-ratio 0 (the paper's connectors) or --planar follow the closed form"]
 
 
 def _suffixed(path: str, suffix: str):
