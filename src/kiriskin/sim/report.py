@@ -22,6 +22,7 @@ from __future__ import annotations
 import csv
 import logging
 import os
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -292,7 +293,7 @@ def plot_cell(results: dict[str, Result], out: Path, *, panels: str = "") -> lis
         if d.has_global_mechanism:
             a.plot(t, cf.eps_x, "k-", lw=1, label="closed form")
             a.plot(t, cf.eps_y, "k--", lw=1)
-        a.set_title(labels[name].replace(" (", "\n(", 1), fontsize=8 if labels[name] != name else 10)
+        a.set_title(textwrap.fill(labels[name], 30), fontsize=8 if labels[name] != name else 10)
         a.set_xlabel(r"$\theta$ (rad)")
         a = axes[1, j]
         for i in range(4):
