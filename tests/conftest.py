@@ -9,9 +9,11 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 # CI replays the same examples every run (a red CI must mean a change broke something);
 # local runs keep exploring new random examples.
+# No per-example deadline in either: the properties are about values, not time, and a busy
+# machine (CI at load 4) made a 200 ms deadline fail a correct example.
 settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
+settings.register_profile("dev", deadline=None)
+settings.load_profile("ci" if os.environ.get("CI") else "dev")
 
 
 def _install_ccx() -> str:
