@@ -33,16 +33,14 @@ import numpy as np
 from kiriskin.design import Design, design_in_mm
 from kiriskin.errors import bad_value, require_counts
 from kiriskin.geometry import CORNERS, HINGES, PANEL_ORIGIN, PANEL_SENSE, cell_geometry
-from kiriskin.sim import bc as bcs_
 from kiriskin.sim.calibration import PETG_PANELS, Preset, kirigami_fold_k
 from kiriskin.sim.dihedral import dihedral_angle
+from kiriskin.sim.layouts import EDGE_VERTICES, layout_for  # noqa: F401  (EDGE_VERTICES: public here before)
 from kiriskin.sim.laws import fold_enhanced_linear
 from kiriskin.sim.model import FOLD, Model, from_panels
 from kiriskin.sim.plates import subdivide as subdivide_polygons
 
 Layout = Literal["cell", "sheet", "tube"]
-#: Octagon vertex indices (of :attr:`CellGeometry.panels`) on each edge of a panel's square.
-EDGE_VERTICES = {"W": (0, 7), "S": (1, 2), "E": (3, 4), "N": (5, 6)}
 BAR_GROUPS = ("panel", "flap")
 #: Limit angles of the kirigami folds' enhanced-linear law (see :func:`build`).
 KIRIGAMI_FOLD_LIMITS: tuple[float, float] = (np.pi / 36, 2 * np.pi - np.pi / 36)
@@ -561,63 +559,14 @@ def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat
 
 
 # ------------------------------------------------------------------------ layout
-def _edge_sets(topo: Topology, pl: _Placement, octagons: np.ndarray) -> dict[str, np.ndarray]:
-    """Boundary node sets: octagon vertices on the outer edges of the sheet, the end pivots,
-    the tips and pivots."""
-    sets: dict[str, list[int]] = {"left": [], "right": [], "bottom": [], "top": [], "left_pivots": [],
-                                  "right_pivots": []}
-    for pi, (c, p) in enumerate(pl.panel_cell):
-        ox, oy = PANEL_ORIGIN[p]
-        if c[0] == 0 and ox == -1:
-            sets["left"] += octagons[pi, list(EDGE_VERTICES["W"])].tolist()
-            # the pivot of the boundary hinge that is not there (a panel-owned "Op" node)
-            sets["left_pivots"] += [i for i in octagons[pi, list(EDGE_VERTICES["W"])] if pl.keys[i][0] == "Op"]
-        if c[0] == topo.n - 1 and ox == 0:
-            sets["right"] += octagons[pi, list(EDGE_VERTICES["E"])].tolist()
-            sets["right_pivots"] += [i for i in octagons[pi, list(EDGE_VERTICES["E"])] if pl.keys[i][0] == "Op"]
-        if c[1] == 0 and oy == -1:
-            sets["bottom"] += octagons[pi, list(EDGE_VERTICES["S"])].tolist()
-        if c[1] == topo.m - 1 and oy == 0:
-            sets["top"] += octagons[pi, list(EDGE_VERTICES["N"])].tolist()
-    node_sets = {k: np.unique(v) for k, v in sets.items() if v}
-    node_sets["tips"] = pl.HN[:, 1]
-    node_sets["pivots"] = np.unique(pl.HN[:, 0])
-    return node_sets
-
-
 def _layout(topo: Topology, pl: _Placement, model: Model, X, normals, mesh, centre_of, d: Design,
             preset: Preset, seed_strain) -> KirigamiModel:
-    """The layout's node sets and boundary conditions (periodic cell; free sheet; tube on its
-    caps), and the :class:`KirigamiModel` that owns them."""
+    """The layout object's node sets and boundary conditions (:mod:`kiriskin.sim.layouts`:
+    periodic cell; free sheet; tube on its caps), and the :class:`KirigamiModel` that owns them."""
     layout, lat, HN, flat = topo.layout, pl.lat, pl.HN, pl.flat
     octagons = np.array(pl.octagons, np.int64)
-    node_sets = _edge_sets(topo, pl, octagons)
-    bcs: list = []
-    ref_nodes: tuple[int, ...] = ()
-    if layout == "cell":
-        bcs.append(bcs_.Periodic(np.array(pl.masters), np.array(pl.slaves), np.array(pl.shifts, float), lat))
-        bcs.append(bcs_.Support(np.array([HN[0, 0]])))
-    elif layout == "tube":
-        caps = [model.n_nodes, model.n_nodes + 1]
-        x_end = np.array([X[:, 0].min(), X[:, 0].max()])
-        cap_xyz = np.array([[x_end[0], 0, 0], [x_end[1], 0, 0]])
-        model = model.with_(nodes=np.concatenate([model.nodes, cap_xyz]))
-        ref_nodes = tuple(caps)
-        if topo.strips:  # every node of the strip panels (with their centres) follows its cap
-            for name, pick in (("strip_left", lambda x: x < 0), ("strip_right", lambda x: x > 0)):
-                sel = [pi for pi in pl.strip_polys if pick(np.mean(flat[pl.polys[pi], 0]))]
-                node_sets[name] = np.unique(np.concatenate([np.array(pl.polys[pi]) for pi in sel]
-                                                           + [np.array([centre_of[pi] for pi in sel])]
-                                                           + ([] if mesh is None else
-                                                              [mesh.triangles[np.isin(mesh.parent, sel)].ravel()])))
-            tied = ("strip_left", "strip_right")
-        else:
-            tied = ("left", "right")
-        bcs += [bcs_.RigidTie(node_sets[tied[0]], caps[0]), bcs_.RigidTie(node_sets[tied[1]], caps[1]),
-                bcs_.Support(np.array([caps[0]])), bcs_.Support(np.array([caps[1]]), "yz")]
-        node_sets["caps"] = np.array(caps)
-        normals = np.concatenate([normals, np.zeros((2, 3))])
-    model = model.with_(node_sets=node_sets)
+    parts = layout_for(topo).apply(topo, pl, model, X, normals, mesh, centre_of)
+    model, normals = parts.model, parts.normals
     # the perfect reference of the keyed nodes (θ and strains are measured against it)
     flat = np.concatenate([flat, np.full((model.n_nodes - len(flat), 3), np.nan)])
     pn = normals[octagons[:, 0]] if layout == "tube" else np.tile([0.0, 0, 1], (len(octagons), 1))
@@ -628,7 +577,7 @@ def _layout(topo: Topology, pl: _Placement, model: Model, X, normals, mesh, cent
     return KirigamiModel(
         model=model, design=d, preset=preset, layout=layout, n=topo.n, m=topo.m, hinge_nodes=HN,
         hinge_type=pl.htype, hinge_popup=pl.popup, hinge_normal=hn, octagons=octagons,
-        panel_sense=np.array(pl.sense), panel_normal=pn, bcs=tuple(bcs), lattice=lat,
+        panel_sense=np.array(pl.sense), panel_normal=pn, bcs=parts.bcs, lattice=lat,
         hinge_cell=np.array([c for c, _ in topo.hinges], np.int64).reshape(-1, 2),
         hinge_key=np.array([k for _, k in topo.hinges], np.int64), flat_nodes=flat, seed_strain=seed_strain,
-        ref_nodes=ref_nodes, panel_centres=np.array([centre_of[pi] for pi in pl.skin_polys], np.int64))
+        ref_nodes=parts.ref_nodes, panel_centres=np.array([centre_of[pi] for pi in pl.skin_polys], np.int64))
