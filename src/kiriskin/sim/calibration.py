@@ -69,6 +69,58 @@ def polygon_bar_area(t, nu, area, total_length):
 PETG_DENSITY: float = 1.27e-9
 
 
+#: Ligament fraction of the fold lines' dotted cuts: dashes 0.5 mm at a 1 mm pitch (paper Appendix
+#: (fabrication): "dots approximately 1 mm distant"; :class:`kiriskin.fab.layout.Perforation`'s defaults).
+CREASE_LIGAMENT: float = 0.5
+
+
+@dataclass(frozen=True)
+class Specimen:
+    """The compliance a fabricated tube has and a tube of rigidly bonded panels lacks (mm).
+
+    Used by tubes only (:func:`kiriskin.sim.kirigami.build` with ``layout="tube"``); the
+    defaults are the paper's specimen (Section 5.1, fabrication appendix), see
+    ``docs/simulator.md``, *Tubes as specimens*.
+
+    ``end_strip`` : free length (mm) of the uncut substrate strip between the boundary
+        hinges' pivot line and the cap it is bonded to: the strip panels beyond each end
+        become elastic substrate (no stiffening panel) reaching that far, and only their
+        outer edge follows the cap. Default 10 mm, the uncut strip of the substrate pattern
+        (:func:`kiriskin.fab.layout.tube_layout`'s ``strip``). ``0``: today's rigid strip
+        (every strip node tied to its cap). Needs ``ends="hinged"``.
+    ``tape_band`` : width (mm) of a band of bare substrate along every edge of every skin
+        panel: the stiffening panel, cut with its tape and placed by hand, does not bond the
+        substrate rigidly up to the edge. ``0``: panels bonded up to their edges.
+    ``crease_factor`` : the perforated creases' stiffness (fold springs and the bars along
+        the fold lines) over the uncut substrate's: the ligament fraction of the dotted cut
+        (:data:`CREASE_LIGAMENT`). ``1``: uncut folds.
+    """
+
+    end_strip: float = 10.0
+    tape_band: float = 1.0
+    crease_factor: float = CREASE_LIGAMENT
+
+    def __post_init__(self) -> None:
+        for key in ("end_strip", "tape_band"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not (isinstance(v, (int, float, np.floating, np.integer))
+                                           and math.isfinite(v) and v >= 0):
+                raise bad_value(key, f"a finite {key} >= 0 mm (0: off)", v)
+        f = self.crease_factor
+        if isinstance(f, bool) or not (isinstance(f, (int, float, np.floating, np.integer))
+                                       and math.isfinite(f) and 0 < f <= 1):
+            raise bad_value("crease_factor", "0 < crease_factor <= 1 (1: uncut folds)", f)
+
+    @classmethod
+    def rigid(cls) -> "Specimen":
+        """Every compliance off: rigid strips, panels bonded to their edges, uncut folds."""
+        return cls(end_strip=0.0, tape_band=0.0, crease_factor=1.0)
+
+    @property
+    def is_rigid(self) -> bool:
+        return self.end_strip == 0 and self.tape_band == 0 and self.crease_factor == 1
+
+
 @dataclass(frozen=True)
 class Preset:
     """Physical data of a specimen and how it is modelled (paper Appendix C; SPEC §6).
@@ -86,7 +138,9 @@ class Preset:
     panels; ``"circle"``: a thin skin wraps to a circle) and ``tube_snap`` (jump past
     limit points under displacement control): the library's
     :func:`~kiriskin.sim.analysis.run_tube` and ``kiriskin simulate --tube`` read the
-    same policy.
+    same policy. ``specimen`` (:class:`Specimen`): the fabricated tube's compliance
+    (``None``, as in :data:`PETG_PANELS`: the rigidly bonded model; :data:`PETG_SPECIMEN`
+    carries the paper's defaults, which ``kiriskin simulate --tube`` uses).
     """
 
     name: str
@@ -104,6 +158,7 @@ class Preset:
     tube_subdivide: int = 1
     tube_section: str = "polygon"
     tube_snap: bool = False
+    specimen: Specimen | None = None
 
     def __post_init__(self) -> None:
         for key in ("E", "substrate", "L", "length_scale", "density"):
@@ -127,6 +182,8 @@ class Preset:
             raise bad_value("tube_subdivide", "an integer >= 1 (segments per edge)", sub)
         if self.tube_section not in ("polygon", "circle"):
             raise bad_value("tube_section", "'polygon' or 'circle'", self.tube_section)
+        if self.specimen is not None and not isinstance(self.specimen, Specimen):
+            raise bad_value("specimen", "a Specimen or None", self.specimen)
 
     @property
     def panel_t(self) -> float:
@@ -166,6 +223,9 @@ def kirigami_fold_k(preset: Preset, fold_length):
 
 #: PETG specimen with 0.5 mm stiffening panels (panel region 0.55 mm) on a 0.05 mm substrate.
 PETG_PANELS = Preset("petg-panels")
+#: The PETG tube as fabricated: :data:`PETG_PANELS` with the specimen's compliance (:class:`Specimen`
+#: defaults: 10 mm elastic end strips, 1 mm tape bands, creases at half the substrate's stiffness).
+PETG_SPECIMEN = PETG_PANELS.with_(name="petg-specimen", specimen=Specimen())
 #: The same substrate without stiffening panels: a tube of it is a thin circular skin,
 #: meshed as plates (2 segments to an edge), that buckles and jumps past limit points
 #: (``docs/simulator.md``).

@@ -34,6 +34,7 @@ from kiriskin.design import Design, design_in_mm
 from kiriskin.errors import bad_value, require_counts
 from kiriskin.geometry import CORNERS, HINGES, PANEL_ORIGIN, PANEL_SENSE, cell_geometry
 from kiriskin.sim.calibration import PETG_PANELS, Preset, kirigami_fold_k
+from kiriskin.sim import specimen as specimen_
 from kiriskin.sim.dihedral import dihedral_angle
 from kiriskin.sim.layouts import EDGE_VERTICES, layout_for  # noqa: F401  (EDGE_VERTICES: public here before)
 from kiriskin.sim.laws import fold_enhanced_linear
@@ -186,8 +187,8 @@ def _fold_stiffness(model: Model, preset: Preset) -> Model:
     if preset.fold_k is None and preset.ridge_ratio == 1.0:
         return model
     k = model.hinge_k.copy()
-    if preset.fold_k is not None:
-        folds = model.hinge_law == FOLD
+    if preset.fold_k is not None:  # the kirigami folds (a specimen's tape-band creases keep the substrate's)
+        folds = (model.hinge_law == FOLD) & (model.hinge_group < len(HINGE_GROUPS))
         k[folds] = kirigami_fold_k(preset, model.hinge_length[folds])
     k[model.hinge_group == HINGE_GROUPS.index("ridge")] *= preset.ridge_ratio
     return model.with_(hinge_k=k)
@@ -255,10 +256,16 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         section = preset.tube_section if layout == "tube" else "polygon"
     seed = _check_options(design, layout, n, m, noise=noise, ends=ends, subdivide=subdivide, section=section,
                           seed=seed)
+    spec = _check_specimen(preset, layout, ends=ends, subdivide=subdivide)
     topo = topology(layout, n, m, ends=ends)
     d = physical_design(design, preset)
     pl = _place(topo, d, cell_geometry(d), preset)
     seed_strain, lat_ref = _seed(pl, d, seed, imperfection)
+    bands: list[int] = []
+    if spec is not None and spec.end_strip > 0:  # the uncut substrate strips, elastic (Specimen)
+        specimen_.stretch_end_strips(pl, spec.end_strip, preset.substrate)
+    if spec is not None and spec.tape_band > 0:  # a band of bare substrate at every panel edge
+        bands = specimen_.add_tape_bands(pl, spec.tape_band, preset.substrate, period=2 * m * d.Ly)
     mesh = None
     if subdivide > 1:  # every panel and flap a plate mesh, conforming across the fold lines
         mesh = subdivide_polygons(pl.X, pl.polys, subdivide)
@@ -270,8 +277,29 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         pl.flat = tube(pl.flat)[0]
     if noise:  # random out-of-plane imperfection (a fabricated sheet is never perfect)
         X = X + noise * np.random.default_rng(noise_seed).standard_normal(len(X))[:, None] * normals
-    model, centre_of = _model(pl, X, mesh, preset, fold_limits, lat_ref)
-    return _layout(topo, pl, model, X, normals, mesh, centre_of, d, preset, seed_strain)
+    model, centre_of = _model(pl, X, mesh, preset, fold_limits, lat_ref, bands=bands)
+    if spec is not None:  # perforated creases: fold lines weaker than the uncut substrate
+        model = specimen_.weaken_creases(model, pl.HN, spec.crease_factor,
+                                         (HINGE_GROUPS.index("ridge"), HINGE_GROUPS.index("flap_fold")))
+    edges = specimen_.strip_edges(pl) if spec is not None and spec.end_strip > 0 else None
+    return _layout(topo, pl, model, X, normals, mesh, centre_of, d, preset, seed_strain, strip_edges=edges)
+
+
+def _check_specimen(preset: Preset, layout: str, *, ends: str, subdivide: int):
+    """The preset's :class:`~kiriskin.sim.calibration.Specimen` if it applies (tubes; ``None``
+    when rigid or absent), checked against the other options."""
+    spec = preset.specimen
+    if layout != "tube" or spec is None or spec.is_rigid:
+        return None
+    if spec.end_strip > 0 and ends != "hinged":
+        raise bad_value("end_strip", "0 with ends='clamped' (the elastic strip replaces the hinged strip panels)",
+                        spec.end_strip)
+    if subdivide > 1:
+        raise bad_value("subdivide", "1 for a specimen with compliance (Specimen.rigid() for plate meshes)",
+                        subdivide)
+    if spec.tape_band > 0 and preset.panel_thickness is None:
+        raise bad_value("tape_band", "0 without stiffening panels (no tape)", spec.tape_band)
+    return spec
 
 
 def _check_options(design: Design, layout: str, n: int, m: int, *, noise, ends, subdivide, section, seed) -> str:
@@ -507,14 +535,22 @@ def _seed(pl: _Placement, d: Design, seed: str, imperfection: float):
 
 
 # ------------------------------------------------------------------------- model
-def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat_ref):
+def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat_ref, bands=()):
     """Elements and their calibration, the image hinges across a periodic boundary, the
     fold stiffness (:func:`_fold_stiffness`). Returns the model and each panel polygon's
-    centre node."""
+    centre node. ``bands``: polygons of the specimen's tape bands (appended after the flaps):
+    their folds with each other and with the shrunk panels form the hinge group ``"band"``."""
     n_panel_polys = pl.n_panel_polys
+    n_flap_end = n_panel_polys + 2 * len(pl.HN)
+    hinge_groups = HINGE_GROUPS + (("band",) if len(bands) else ())
 
     def fold_group(a, b):
-        return 0 if a >= n_panel_polys and b >= n_panel_polys else 1
+        flap_a, flap_b = n_panel_polys <= a < n_flap_end, n_panel_polys <= b < n_flap_end
+        if flap_a and flap_b:
+            return 0
+        if flap_a or flap_b:
+            return 1
+        return 3 if len(bands) else 1
 
     if mesh is None:
         model_polys, parent, tri_t, tri_group = pl.polys, None, np.array(pl.poly_t), pl.poly_group
@@ -525,7 +561,7 @@ def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat
     model = from_panels(X, model_polys, thickness=tri_t, E=preset.E, nu=preset.nu,
                         fold_thickness=preset.substrate, length_scale=preset.length_scale,
                         panel_group=tri_group, bar_groups=BAR_GROUPS, fold_group=fold_group,
-                        hinge_groups=HINGE_GROUPS, fold_law=partial(fold_enhanced_linear, limits=fold_limits),
+                        hinge_groups=hinge_groups, fold_law=partial(fold_enhanced_linear, limits=fold_limits),
                         parent=parent, plate_law=partial(fold_enhanced_linear, limits=fold_limits))
     # flap-panel folds across a periodic boundary: the panel's centre as an image in the hinge's frame
     centre_of = {pi: n_centre0 + pi for pi in range(n_panel_polys)}  # from_panels adds centres in order
@@ -560,12 +596,12 @@ def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat
 
 # ------------------------------------------------------------------------ layout
 def _layout(topo: Topology, pl: _Placement, model: Model, X, normals, mesh, centre_of, d: Design,
-            preset: Preset, seed_strain) -> KirigamiModel:
+            preset: Preset, seed_strain, strip_edges=None) -> KirigamiModel:
     """The layout object's node sets and boundary conditions (:mod:`kiriskin.sim.layouts`:
     periodic cell; free sheet; tube on its caps), and the :class:`KirigamiModel` that owns them."""
     layout, lat, HN, flat = topo.layout, pl.lat, pl.HN, pl.flat
     octagons = np.array(pl.octagons, np.int64)
-    parts = layout_for(topo).apply(topo, pl, model, X, normals, mesh, centre_of)
+    parts = layout_for(topo, strip_edges=strip_edges).apply(topo, pl, model, X, normals, mesh, centre_of)
     model, normals = parts.model, parts.normals
     # the perfect reference of the keyed nodes (θ and strains are measured against it)
     flat = np.concatenate([flat, np.full((model.n_nodes - len(flat), 3), np.nan)])

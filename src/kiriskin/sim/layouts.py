@@ -100,10 +100,13 @@ class TubeLayout:
 
     ``strips`` (``ends="hinged"``): every node of the strip panels beyond each end (with
     their centres and plate-mesh nodes) follows its cap; otherwise the end panels'
-    outer-edge nodes do. Cap 0 is held, cap 1 free in x only (the loading prescribes it).
+    outer-edge nodes do. ``strip_edges`` (left, right): a specimen's elastic end strips
+    (:func:`kiriskin.sim.specimen.strip_edges`), of which only these outer-edge nodes follow
+    the caps. Cap 0 is held, cap 1 free in x only (the loading prescribes it).
     """
 
     strips: bool = True
+    strip_edges: tuple[np.ndarray, np.ndarray] | None = None
     name = "tube"
 
     def strip_sets(self, pl, mesh, centre_of) -> dict[str, np.ndarray]:
@@ -126,6 +129,9 @@ class TubeLayout:
         if self.strips:
             node_sets.update(self.strip_sets(pl, mesh, centre_of))
             tied = ("strip_left", "strip_right")
+            if self.strip_edges is not None:
+                node_sets["strip_left_edge"], node_sets["strip_right_edge"] = self.strip_edges
+                tied = ("strip_left_edge", "strip_right_edge")
         else:
             tied = ("left", "right")
         bcs = (bcs_.RigidTie(node_sets[tied[0]], caps[0]), bcs_.RigidTie(node_sets[tied[1]], caps[1]),
@@ -135,10 +141,11 @@ class TubeLayout:
         return LayoutParts(model.with_(node_sets=node_sets), bcs, tuple(caps), normals)
 
 
-def layout_for(topo) -> CellLayout | SheetLayout | TubeLayout:
-    """The layout object of a topology (chosen once, from ``topo.layout`` and its strips)."""
+def layout_for(topo, *, strip_edges=None) -> CellLayout | SheetLayout | TubeLayout:
+    """The layout object of a topology (chosen once, from ``topo.layout`` and its strips;
+    ``strip_edges``: a tube's elastic strips' bonded edges, see :class:`TubeLayout`)."""
     if topo.layout == "cell":
         return CellLayout()
     if topo.layout == "sheet":
         return SheetLayout()
-    return TubeLayout(strips=bool(topo.strips))
+    return TubeLayout(strips=bool(topo.strips), strip_edges=strip_edges)

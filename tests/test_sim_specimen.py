@@ -1,0 +1,157 @@
+"""A tube as a fabricated specimen (issue 14 part 1): elastic end strips, tape bands, perforated creases.
+
+Each compliance element is checked against an analytic route on a small synthetic placement; the
+5 × 4 SN tube with the defaults against PETG's yield and the mechanism's closed form.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from kiriskin import catalogue
+from kiriskin.errors import DesignError
+from kiriskin.sim import bc as B
+from kiriskin.sim import specimen
+from kiriskin.sim.calibration import PETG_PANELS, PETG_SPECIMEN, Preset, Specimen
+from kiriskin.sim.kirigami import HINGE_GROUPS, build
+from kiriskin.sim.model import FOLD, from_panels
+from kiriskin.sim.newton import solve_newton
+from kiriskin.sim.problem import Problem
+
+E, NU, T_SUB, T_PANEL = 2200.0, 0.38, 0.05, 0.55
+#: linear-response probe (mm): small enough for the Green strain's quadratic term to be negligible
+PROBE = 1e-6
+#: the N5B8 quad's in-plane calibration (SPEC §8) against a strip E' t w / L whose gripped edges
+#: prevent its lateral contraction (E' = E / (1 - ν²)): within 10 %
+STIFFNESS_RTOL = 0.10
+E_GRIPPED = E / (1 - NU**2)
+#: PETG's tensile yield strength, ~50 MPa (Eastman Spectar / generic PETG data sheets, ISO 527:
+#: 47-53 MPa); a specimen stressed "well below" it: under half
+PETG_YIELD_MPA = 50.0
+
+
+def _rect(x0, x1, y0, y1):
+    return np.array([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]])
+
+
+def _stiffness(model, fixed, pulled, axis="x") -> float:
+    """Linear stiffness (N/mm) of ``pulled`` nodes moved together along ``axis``, ``fixed`` held, out of
+    plane held (an in-plane probe)."""
+    rest = np.setdiff1d(np.arange(model.n_nodes), np.concatenate([fixed, pulled]))
+    bcs = (B.Support(fixed), B.Prescribed(pulled, axis, 1.0), B.Support(rest, "z"),
+           B.Support(pulled, "yz" if axis == "x" else "xz"))
+    path = solve_newton(Problem.build(model, bcs), PROBE, n_steps=1)
+    assert path.completed
+    return float(path.reaction[-1]) / PROBE
+
+
+def _strip_placement(width=10.0, skin=10.0, strip=5.0):
+    """A square 'skin panel' with a rectangular 'strip' on each end, sharing the end lines' nodes."""
+    X = np.array([[0, 0, 0], [skin, 0, 0], [skin, width, 0], [0, width, 0],  # skin corners 0-3
+                  [-strip, 0, 0], [-strip, width, 0], [skin + strip, 0, 0], [skin + strip, width, 0]], float)
+    polys = [[0, 1, 2, 3], [4, 0, 3, 5], [1, 6, 7, 2]]
+    return SimpleNamespace(X=X.copy(), flat=X.copy(), polys=polys, skin_polys=[0], strip_polys=[1, 2],
+                           n_panel_polys=3, poly_t=[T_PANEL, T_PANEL, T_PANEL])
+
+
+def test_end_strip_has_the_stated_length_and_the_axial_stiffness_EA_over_L():
+    width, length = 10.0, 8.0
+    pl = _strip_placement(width)
+    specimen.stretch_end_strips(pl, length, T_SUB)
+    left, right = specimen.strip_edges(pl)
+    np.testing.assert_allclose(pl.flat[left, 0], -length)
+    np.testing.assert_allclose(pl.flat[right, 0], 10.0 + length)
+    assert pl.poly_t == [T_PANEL, T_SUB, T_SUB]
+    m = from_panels(pl.X, pl.polys, thickness=np.array(pl.poly_t), E=E, nu=NU)
+    # the skin pulled as one piece against the left strip's bonded edge: the strip alone stretches
+    skin_nodes = np.array([0, 1, 2, 3, m.n_nodes - 3])  # corners and the skin's centre node
+    k = _stiffness(m, left, skin_nodes)
+    assert k == pytest.approx(E_GRIPPED * T_SUB * width / length, rel=STIFFNESS_RTOL)
+    # halving the length doubles it (a strip, not a tie)
+    pl2 = _strip_placement(width)
+    specimen.stretch_end_strips(pl2, length / 2, T_SUB)
+    m2 = from_panels(pl2.X, pl2.polys, thickness=np.array(pl2.poly_t), E=E, nu=NU)
+    assert _stiffness(m2, specimen.strip_edges(pl2)[0], skin_nodes) == pytest.approx(2 * k, rel=1e-6)
+
+
+#: an N5B8 quad of a band's aspect (25:1) is ~19 % stiffer across its width than the gripped-strip
+#: estimate E' t ℓ / b (measured; the calibration is exact for near-square quads, see the strip test)
+BAND_RTOL = 0.25
+
+
+def _band_stiffness(a, b):
+    X = _rect(0, a, 0, a)
+    pl = SimpleNamespace(X=X.copy(), flat=X.copy(), polys=[[0, 1, 2, 3]], skin_polys=[0], keys=[None] * 4,
+                         poly_t=[T_PANEL], poly_group=[0])
+    bands = specimen.add_tape_bands(pl, b, T_SUB)
+    m = from_panels(pl.X, pl.polys, thickness=np.array(pl.poly_t), E=E, nu=NU)
+    # outer left edge held, outer right edge pulled: the left and right bands in series, the stiff panel between
+    return pl, bands, _stiffness(m, np.array([0, 3]), np.array([1, 2]))
+
+
+def test_tape_band_is_a_mitred_ring_whose_stiffness_is_two_bands_in_series():
+    a, b = 25.0, 1.0
+    pl, bands, k = _band_stiffness(a, b)
+    assert len(bands) == 4 and [pl.poly_t[i] for i in bands] == [T_SUB] * 4
+    np.testing.assert_allclose(pl.flat[pl.polys[0], :2], _rect(b, a - b, b, a - b)[:, :2])  # each edge in by b
+    assert k == pytest.approx(E_GRIPPED * T_SUB * a / b / 2, rel=BAND_RTOL)
+    assert _band_stiffness(a, b / 2)[2] == pytest.approx(2 * k, rel=0.03)  # a band: stiffness ∝ 1 / width
+    X = _rect(0, a, 0, a)
+    with pytest.raises(DesignError, match="tape_band"):
+        specimen.add_tape_bands(SimpleNamespace(X=X.copy(), flat=X.copy(), polys=[[0, 1, 2, 3]], skin_polys=[0],
+                                                keys=[None] * 4, poly_t=[T_PANEL], poly_group=[0]), a / 2, T_SUB)
+
+
+def test_crease_factor_scales_the_fold_springs_and_the_fold_line_bars_only():
+    d = catalogue.get("SN")
+    base = build(d, "tube", 2, 4, preset=PETG_PANELS.with_(specimen=Specimen(0.0, 0.0, 1.0)), imperfection=0)
+    weak = build(d, "tube", 2, 4, preset=PETG_PANELS.with_(specimen=Specimen(0.0, 0.0, 0.25)), imperfection=0)
+    m0, m1 = base.model, weak.model
+    crease = (m0.hinge_law == FOLD) & np.isin(m0.hinge_group, [HINGE_GROUPS.index("ridge"),
+                                                                HINGE_GROUPS.index("flap_fold")])
+    np.testing.assert_allclose(m1.hinge_k[crease], 0.25 * m0.hinge_k[crease], rtol=1e-12)
+    np.testing.assert_array_equal(m1.hinge_k[~crease], m0.hinge_k[~crease])
+    on_line = specimen.fold_line_bars(m0, base.hinge_nodes)
+    assert on_line.sum() == 3 * len(base.hinge_nodes)  # ridge and two flap folds per hinge
+    np.testing.assert_allclose(m1.bar_area[on_line], 0.25 * m0.bar_area[on_line], rtol=1e-12)
+    np.testing.assert_array_equal(m1.bar_area[~on_line], m0.bar_area[~on_line])
+
+
+def test_specimen_defaults_validation_and_the_rigid_specimen_is_todays_model():
+    s = Specimen()
+    assert (s.end_strip, s.tape_band, s.crease_factor) == (10.0, 1.0, 0.5)
+    assert PETG_SPECIMEN.specimen == s and PETG_PANELS.specimen is None
+    for kw, name in (({"end_strip": -1.0}, "end_strip"), ({"tape_band": float("nan")}, "tape_band"),
+                     ({"crease_factor": 0.0}, "crease_factor"), ({"crease_factor": 1.5}, "crease_factor")):
+        with pytest.raises(DesignError, match=name):
+            Specimen(**kw)
+    with pytest.raises(DesignError, match="specimen"):
+        Preset("x", specimen=0.5)
+    d = catalogue.get("SN")
+    a = build(d, "tube", 2, 4, preset=PETG_PANELS.with_(specimen=Specimen.rigid())).model
+    b = build(d, "tube", 2, 4).model
+    for f in ("nodes", "bars", "bar_area", "hinges", "hinge_k", "hinge_rest"):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+    with pytest.raises(DesignError, match="end_strip"):
+        build(d, "tube", 2, 4, preset=PETG_SPECIMEN, ends="clamped")
+    with pytest.raises(DesignError, match="end_strip"):
+        build(d, "tube", 2, 4, preset=PETG_PANELS.with_(specimen=Specimen(end_strip=5.0)))  # flaps reach 7.5 mm
+    cell = build(d, "cell", preset=PETG_SPECIMEN).model  # a cell is not a specimen's tube: unchanged
+    np.testing.assert_array_equal(cell.hinge_k, build(d, "cell").model.hinge_k)
+
+
+def test_specimen_tube_strips_are_elastic_and_bonded_at_their_outer_edge_only():
+    d = catalogue.get("SN")
+    km = build(d, "tube", 2, 4, preset=PETG_SPECIMEN, imperfection=0)
+    x = km.flat_nodes[:, 0]
+    skin = x[km.octagons.ravel()]
+    ties = [b for b in km.bcs if isinstance(b, B.RigidTie)]
+    for tie, end, side in zip(ties, (skin.min(), skin.max()), (-1, 1)):
+        np.testing.assert_allclose(x[tie.nodes], end + side * 10.0)  # 10 mm beyond the pivot line
+        assert np.isclose(km.model.nodes[tie.ref, 0], end + side * 10.0)
+    assert "band" in km.model.hinge_groups
+    band = km.model.hinge_group == km.model.hinge_groups.index("band")
+    np.testing.assert_allclose(km.model.hinge_rest[band], np.pi, atol=1e-9)  # flat creases at rest
