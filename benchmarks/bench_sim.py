@@ -17,6 +17,10 @@
   size): time, increments, iterations per increment, jumps; and one Newton iteration on the
   tangent of its first increment (indefinite) for each route of :data:`ROUTES`.
 
+* the same tube as a specimen (:data:`~kiriskin.sim.calibration.PETG_SPECIMEN`: elastic end strips,
+  tape bands, perforated creases) to 2 cm against the rigid model in the same run: times, their
+  ratio, force and mean substrate stress at 2 cm (``--specimen-only``: just this).
+
 ``--sheets-only`` prints only that table, ``--fold-only`` only the fold; ``--reps N`` sets the
 repetitions (median shown).
 """
@@ -207,11 +211,31 @@ def report_fold(n: int = 40, reps: int = 3) -> None:
     print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
+def report_specimen(design: str = "SN") -> None:
+    """The 5 × 4 tube with panels to 20 mm as a specimen and rigid, in this run; their time ratio."""
+    from kiriskin.sim.calibration import PETG_PANELS, PETG_SPECIMEN
+
+    print(f"tube 5 x 4 {design} with panels to 20 mm, specimen defaults vs rigid; load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    times = {}
+    for name, preset in (("specimen", PETG_SPECIMEN), ("rigid", PETG_PANELS)):
+        t = time.perf_counter()
+        r = run_tube(catalogue.get(design), n_axial=5, n_circ=4, displacement=20.0, n_increments=40, preset=preset)
+        times[name] = time.perf_counter() - t
+        section = 2 * r.km.m * r.km.Ly * r.km.preset.substrate
+        print(f"  {name:8s}: reached {r.obs.displacement[-1]:.2f} mm, completed={r.path.completed}, {r.path.n} "
+              f"increments, {int(r.path.iterations.sum())} iterations, {times[name]:.1f} s"
+              f"{' (target < 60 s)' if name == 'specimen' else ''}; force {r.obs.force[-1]:.3g} N, mean substrate "
+              f"stress {r.obs.force[-1] / section:.3g} MPa")
+    print(f"  specimen / rigid time: x{times['specimen'] / times['rigid']:.2f}")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sheets-only", action="store_true", help="only the per-iteration table of the sheets")
     ap.add_argument("--fold-only", action="store_true", help="only the Miura fold")
     ap.add_argument("--fold", type=int, default=40, help="size n of the n x n Miura fold (default 40)")
+    ap.add_argument("--specimen-only", action="store_true", help="only the 5 x 4 tube as a specimen vs rigid")
     ap.add_argument("--reps", type=int, default=7, help="repetitions of each timing (the median is shown)")
     args = ap.parse_args(argv)
     if args.reps < 1:
@@ -221,6 +245,9 @@ def main(argv=None) -> None:
         return
     if args.sheets_only:
         report_sheets(reps=args.reps)
+        return
+    if args.specimen_only:
+        report_specimen()
         return
     t = time.perf_counter()
     km = build(catalogue.get("SN"), "cell")
@@ -246,6 +273,7 @@ def main(argv=None) -> None:
     soft = o.displacement <= 0.8 * limit
     print(f"  kinematic limit {limit:.2f} mm; up to 80 % of it: max force {o.force[soft].max():.3f} N, "
           f"max mid-section bulge {o.radial_mid[soft].max():.2f} mm; force at 20 mm {o.force[-1]:.1f} N")
+    report_specimen()
     report_sheets(reps=args.reps)
     report_fold(args.fold, reps=min(args.reps, 3))
 

@@ -155,3 +155,82 @@ def test_specimen_tube_strips_are_elastic_and_bonded_at_their_outer_edge_only():
     assert "band" in km.model.hinge_groups
     band = km.model.hinge_group == km.model.hinge_groups.index("band")
     np.testing.assert_allclose(km.model.hinge_rest[band], np.pi, atol=1e-9)  # flat creases at rest
+
+
+def _args(**kw):
+    base = dict(rigid_specimen=False, end_strip=None, tape_band=None, crease_factor=None, ends="hinged",
+                subdivide=None)
+    base.update(kw)
+    return SimpleNamespace(**base)
+
+
+def test_cli_specimen_flags_build_the_library_presets():
+    from kiriskin.cli.simulate import specimen_preset
+
+    assert specimen_preset(_args()) == PETG_SPECIMEN  # --tube: the defaults
+    assert specimen_preset(_args(rigid_specimen=True)).specimen == Specimen.rigid()
+    assert specimen_preset(_args(rigid_specimen=True, tape_band=0.5)).specimen == Specimen(0.0, 0.5, 1.0)
+    assert specimen_preset(_args(end_strip=8.0, crease_factor=0.7)).specimen == Specimen(8.0, 1.0, 0.7)
+    assert specimen_preset(_args(ends="clamped")).specimen == Specimen(0.0, 1.0, 0.5)
+    assert specimen_preset(_args(subdivide=2)).specimen == Specimen.rigid()  # plate meshes: no compliance
+
+
+def test_cli_tube_reports_the_substrate_stress_and_rejects_specimen_flags_elsewhere(capsys):
+    import json
+
+    from kiriskin.cli import main
+
+    assert main(["simulate", "SN", "--tube", "--axial", "2", "--displacement", "0.5", "--increments", "1",
+                 "--tape-band", "0.5", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert rec["completed"] and rec["specimen"] == {"end_strip_mm": 10.0, "tape_band_mm": 0.5, "crease_factor": 0.5}
+    assert rec["substrate_stress_MPa"] == pytest.approx(rec["force_N"] / (2 * 4 * 25.0 * 0.05))
+    assert main(["simulate", "SN", "--cell", "--crease-factor", "0.5"]) == 2
+    assert "--crease-factor" in capsys.readouterr().err
+
+
+#: the mechanism's closed form against the middle cells' measured θ at their measured εx
+THETA_RTOL = 0.10
+
+
+def _middle_cells(km, x):
+    """Measured εx (same pivot one period apart, periods starting in the two cell columns around the
+    middle) and mean panel rotation θ of the middle cell column."""
+    from kiriskin.sim import measure
+
+    mid = km.n // 2
+    pairs = measure.lattice_pairs(km, 0)
+    pairs = pairs[np.isin(km.hinge_cell[pairs[:, 0], 0], (mid - 1, mid))]
+    O = km.hinge_nodes[:, 0]
+    dist = np.linalg.norm(x[O[pairs[:, 1]]] - x[O[pairs[:, 0]]], axis=1)
+    ref = np.linalg.norm(km.flat_nodes[O[pairs[:, 1]]] - km.flat_nodes[O[pairs[:, 0]]], axis=1)
+    cx = km.flat_nodes[km.octagons].mean(axis=1)[:, 0]
+    column = np.abs(cx - mid * 2 * km.Lx) < km.Lx
+    return float(np.mean(dist / ref) - 1.0), float(measure.panel_rotations(km, x)[column].mean())
+
+
+@pytest.mark.slow
+def test_5x4_sn_specimen_tube_reaches_2_cm_below_yield_and_its_middle_cells_follow_the_mechanism():
+    """Issue 14: with the specimen defaults the 5 × 4 SN tube with panels reaches 20 mm with a mean axial
+    substrate stress well below PETG's yield (the rigid model needs 756 N ≈ 75 MPa), and its middle cells
+    move as the mechanism does."""
+    from kiriskin.kinematics import design_max_state
+    from kiriskin.sim.analysis import closed_form, run_tube
+
+    d = catalogue.get("SN")
+    r = run_tube(d, n_axial=5, n_circ=4, displacement=20.0, n_increments=40, preset=PETG_SPECIMEN)
+    o, km = r.obs, r.km
+    assert r.path.completed and o.displacement[-1] == pytest.approx(20.0)
+    section = 2 * km.m * km.Ly * km.preset.substrate  # 200 mm × 0.05 mm
+    assert section == pytest.approx(10.0)
+    assert o.force[-1] / section < 0.5 * PETG_YIELD_MPA
+    ts = float(design_max_state(d).theta_star)
+    grid = np.linspace(0.0, ts, 400)
+    eps_grid = np.asarray(closed_form(d, grid).eps_x)  # increasing up to θ*
+    checked = 0
+    for i in range(r.path.n):
+        ex, th = _middle_cells(km, km.model.nodes + r.path.u(i, km.model.n_nodes))
+        if 0.2 * eps_grid[-1] <= ex <= 0.9 * eps_grid[-1]:  # θ(εx) well conditioned below the maximum
+            assert th == pytest.approx(np.interp(ex, eps_grid, grid), rel=THETA_RTOL)
+            checked += 1
+    assert checked >= 5

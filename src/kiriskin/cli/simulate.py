@@ -50,6 +50,15 @@ def register(sub) -> None:
                         "followed with MGDCM (passes snap-backs)")
     p.add_argument("--ends", choices=("hinged", "clamped"), default="hinged",
                    help="tube: end panels hinged to rigid strips on the caps (default) or their edges clamped")
+    sp = p.add_argument_group("tube as a specimen (with panels; docs/simulator.md, Tubes as specimens)")
+    sp.add_argument("--rigid-specimen", action="store_true",
+                    help="tube: no specimen compliance (rigid strips, panels bonded to their edges, uncut folds)")
+    sp.add_argument("--end-strip", type=float, default=None, metavar="MM",
+                    help="tube: free length of the elastic uncut end strips (default 10; 0: rigid strips)")
+    sp.add_argument("--tape-band", type=float, default=None, metavar="MM",
+                    help="tube: width of the bare-substrate band at each panel edge (default 1; 0: none)")
+    sp.add_argument("--crease-factor", type=float, default=None, metavar="F",
+                    help="tube: perforated creases' stiffness over the substrate's (default 0.5; 1: uncut)")
     p.add_argument("--strain", type=float, default=None, help="cell/sheet: final eps_x (default: closed form at 0.95 theta*)")
     p.add_argument("--displacement", type=float, default=20.0, help="tube: end displacement in mm (default 20)")
     p.add_argument("--increments", type=int, default=40, help="nominal number of increments (default 40)")
@@ -125,12 +134,18 @@ def _run_design(args) -> int:
     from kiriskin.validate import safe_stem
     from kiriskin.sim import analysis, report
     from kiriskin.sim.calibration import PETG_NO_PANELS, PETG_PANELS
+    from kiriskin.errors import DesignError
 
     for opt, value in (("--csv", args.csv), ("--netcdf", args.netcdf)):
         if value:
             require_folder(value, opt)
     designs = designio.load(args.design)
     preset = PETG_NO_PANELS if args.no_panels else PETG_PANELS
+    if args.tube and not args.no_panels:
+        preset = specimen_preset(args)
+    elif _specimen_options(args):
+        raise DesignError("--rigid-specimen, --end-strip, --tape-band and --crease-factor apply to --tube with "
+                          f"panels only (given: {', '.join(_specimen_options(args))})")
     for d in designs:
         suffix = "" if len(designs) == 1 else f"_{safe_stem(d.label())}"
         layout = "cell" if args.cell else ("sheet" if args.sheet else "tube")
@@ -165,16 +180,42 @@ def _run_design(args) -> int:
                    "warnings": warnings}
             if r.km.layout == "tube":
                 rec["radial_mid_mm"] = o.radial_mid[-1]
+                rec["substrate_stress_MPa"] = o.force[-1] / substrate_section(r.km)
+                sp = r.km.preset.specimen
+                rec["specimen"] = None if sp is None else {"end_strip_mm": sp.end_strip, "tape_band_mm": sp.tape_band,
+                                                           "crease_factor": sp.crease_factor}
             else:
                 rec.update(eps_x=o.eps_x[-1], eps_y=o.eps_y[-1], stress_MPa=o.stress[-1])
             print_json_line(rec)
         elif r.km.layout == "tube":
             print(f"{d.label()}: {r.path.n} increments ({status}); displacement {o.displacement[-1]:.3g} mm, "
-                  f"force {o.force[-1]:.4g} N, mid-section radial displacement {o.radial_mid[-1]:.4g} mm")
+                  f"force {o.force[-1]:.4g} N (mean substrate stress {o.force[-1] / substrate_section(r.km):.3g} MPa), "
+                  f"mid-section radial displacement {o.radial_mid[-1]:.4g} mm")
         else:
             print(f"{d.label()}: {r.path.n} increments ({status}); eps_x {o.eps_x[-1]:.4g}, "
                   f"eps_y {o.eps_y[-1]:.4g}, theta {o.theta[-1]:.4g} rad, stress {o.stress[-1]:.4g} MPa")
     return 0
+
+
+def _specimen_options(args) -> list[str]:
+    given = [("--rigid-specimen", args.rigid_specimen), ("--end-strip", args.end_strip is not None),
+             ("--tape-band", args.tape_band is not None), ("--crease-factor", args.crease_factor is not None)]
+    return [name for name, on in given if on]
+
+
+def specimen_preset(args):
+    """The tube-with-panels preset of the CLI: :data:`~kiriskin.sim.calibration.PETG_SPECIMEN` with
+    the flags put in (``--rigid-specimen`` first, then each compliance; ``--ends clamped`` has no
+    elastic strip unless ``--end-strip`` is given; ``--subdivide R > 1`` alone: the rigid specimen)."""
+    from kiriskin.sim.calibration import PETG_SPECIMEN, Specimen
+
+    plates = args.subdivide is not None and args.subdivide > 1  # plate meshes: no specimen compliance
+    base = Specimen.rigid() if args.rigid_specimen or (plates and not _specimen_options(args)) \
+        else PETG_SPECIMEN.specimen
+    strip = args.end_strip if args.end_strip is not None else (0.0 if args.ends == "clamped" else base.end_strip)
+    spec = Specimen(end_strip=strip, tape_band=base.tape_band if args.tape_band is None else args.tape_band,
+                    crease_factor=base.crease_factor if args.crease_factor is None else args.crease_factor)
+    return PETG_SPECIMEN.with_(specimen=spec)
 
 
 def _simulate(args, d, preset, analysis, on_increment):
@@ -203,6 +244,13 @@ def _plausibility(r, preset) -> list[str]:
     import numpy as np
 
     out = []
+    if r.km.layout == "tube" and r.obs.force.size:
+        from kiriskin.sim.calibration import PETG_YIELD
+
+        sigma = float(np.nanmax(np.abs(r.obs.force))) / substrate_section(r.km)
+        if sigma > PETG_YIELD:
+            out.append(f"mean axial substrate stress reaches {sigma:.4g} MPa, above PETG's yield "
+                       f"({PETG_YIELD:g} MPa): a real tube would not survive it")
     if r.km.layout != "tube":
         peak = float(np.nanmax(np.abs(r.obs.stress))) if r.obs.stress.size else 0.0
         limit = PLAUSIBLE_STRESS_FRACTION * preset.E
@@ -213,6 +261,11 @@ def _plausibility(r, preset) -> list[str]:
     if not r.km.design.has_global_mechanism:
         out.append("the design has no global mechanism: it deforms by stretching and bending, not by folding")
     return out
+
+
+def substrate_section(km) -> float:
+    """The substrate's cross-section of a tube (mm²): circumference ``2 m Ly`` times its thickness."""
+    return 2 * km.m * km.Ly * km.preset.substrate
 
 
 def _suffixed(path: str, suffix: str):

@@ -29,7 +29,7 @@ from kiriskin.errors import bad_value
 from kiriskin.sim import bc as B
 from kiriskin.sim import measure
 from kiriskin.sim.arclength import solve_mgdcm
-from kiriskin.sim.calibration import PETG_PANELS, Preset
+from kiriskin.sim.calibration import PETG_PANELS, Preset, Specimen
 from kiriskin.sim.kirigami import KirigamiModel, build
 from kiriskin.sim.newton import solve_newton
 from kiriskin.sim.path import Path
@@ -247,7 +247,8 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
              n_increments: int = 40, imperfection: float = 0.02, ends: Literal["hinged", "clamped"] = "hinged",
              control: Literal["displacement", "arc-length"] = "displacement", noise: float = 0.0,
              noise_seed: int = 0, snap: bool | None = None, subdivide: int | None = None,
-             section: Literal["polygon", "circle"] | None = None, on_increment=None) -> Result:
+             section: Literal["polygon", "circle"] | None = None, specimen: Specimen | None = None,
+             on_increment=None) -> Result:
     """Tube pulled by ``displacement`` (mm) between its rigid end caps.
 
     ``ends`` (see :func:`kiriskin.sim.kirigami.build`): ``"hinged"`` joins the end
@@ -264,10 +265,14 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
     ``snap``, ``subdivide``, ``section`` (and ``fold_k``, ``ridge_ratio``) left ``None``
     take the preset's tube policy: ``run_tube(d, preset=PETG_NO_PANELS)`` is the thin
     circular plate-mesh skin that ``kiriskin simulate --tube --no-panels`` builds.
+    ``specimen``: the fabricated tube's compliance (:class:`~kiriskin.sim.calibration.Specimen`;
+    ``None``: the preset's, e.g. :data:`~kiriskin.sim.calibration.PETG_SPECIMEN`'s defaults).
     ``on_increment``: as in :func:`run_cell`.
     """
     if control not in ("displacement", "arc-length"):
         raise bad_value("control", "'displacement' or 'arc-length'", control)
+    if specimen is not None:
+        preset = preset.with_(specimen=specimen)
     if snap is None:
         snap = preset.tube_snap
     km = build(design, "tube", n_axial, n_circ, preset=preset, fold_k=fold_k, ridge_ratio=ridge_ratio,

@@ -69,6 +69,9 @@ def polygon_bar_area(t, nu, area, total_length):
 PETG_DENSITY: float = 1.27e-9
 
 
+#: PETG's tensile yield strength (MPa): 50, from manufacturers' data sheets (Eastman Spectar, generic
+#: PETG filaments: 47-53 MPa, ISO 527); a tube whose mean substrate stress passes it would not survive.
+PETG_YIELD: float = 50.0
 #: Ligament fraction of the fold lines' dotted cuts: dashes 0.5 mm at a 1 mm pitch (paper Appendix
 #: (fabrication): "dots approximately 1 mm distant"; :class:`kiriskin.fab.layout.Perforation`'s defaults).
 CREASE_LIGAMENT: float = 0.5
