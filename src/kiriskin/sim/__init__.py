@@ -8,6 +8,7 @@ Layers (one module per concept; the import graph points one way)::
     bc, problem                   boundary conditions -> z = T q + λ g; residual, tangent
     newton, arclength, buckling   Newton (load/displacement control), MGDCM, linear buckling
     miura, formats, vtk           Miura-ori generator; MERLIN2-style .m and OBJ; VTK series
+    layouts, specimen             a cell's, sheet's, tube's node sets and BCs; a tube's specimen compliance
     kirigami, measure, analysis   the kirigami model from kiriskin.geometry; observables
     report                        CSV / NetCDF / plots / demo step
     contact, modelfile            frictional contact with rigid surfaces, HHT-α; the generic model file

@@ -209,7 +209,10 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
     preset : the specimen, and how it is modelled: its ``fold_k``, ``ridge_ratio`` and
         tube policy (``tube_subdivide``, ``tube_section``) are the defaults of the options
         below (:class:`~kiriskin.sim.calibration.Preset`); the model's ``preset`` is the one
-        with the options put in.
+        with the options put in. Its ``specimen`` (tubes only; a
+        :class:`~kiriskin.sim.calibration.Specimen` that is not rigid) adds the fabricated
+        tube's compliance (:mod:`kiriskin.sim.specimen`): elastic end strips (``ends="hinged"``),
+        tape bands at the panel edges, perforated creases; not with plate meshes.
     fold_k : the paper's connector stiffness ``k`` (N·mm/rad; three connectors per fold
         line, i.e. ``3 k / L_F`` per unit length); ``None``: the preset's (itself ``None``
         by default: the folds calibrated from the substrate, SPEC §8).
