@@ -33,16 +33,15 @@ import numpy as np
 from kiriskin.design import Design, design_in_mm
 from kiriskin.errors import bad_value, require_counts
 from kiriskin.geometry import CORNERS, HINGES, PANEL_ORIGIN, PANEL_SENSE, cell_geometry
-from kiriskin.sim import bc as bcs_
 from kiriskin.sim.calibration import PETG_PANELS, Preset, kirigami_fold_k
+from kiriskin.sim import specimen as specimen_
 from kiriskin.sim.dihedral import dihedral_angle
+from kiriskin.sim.layouts import EDGE_VERTICES, layout_for  # noqa: F401  (EDGE_VERTICES: public here before)
 from kiriskin.sim.laws import fold_enhanced_linear
 from kiriskin.sim.model import FOLD, Model, from_panels
 from kiriskin.sim.plates import subdivide as subdivide_polygons
 
 Layout = Literal["cell", "sheet", "tube"]
-#: Octagon vertex indices (of :attr:`CellGeometry.panels`) on each edge of a panel's square.
-EDGE_VERTICES = {"W": (0, 7), "S": (1, 2), "E": (3, 4), "N": (5, 6)}
 BAR_GROUPS = ("panel", "flap")
 #: Limit angles of the kirigami folds' enhanced-linear law (see :func:`build`).
 KIRIGAMI_FOLD_LIMITS: tuple[float, float] = (np.pi / 36, 2 * np.pi - np.pi / 36)
@@ -188,8 +187,8 @@ def _fold_stiffness(model: Model, preset: Preset) -> Model:
     if preset.fold_k is None and preset.ridge_ratio == 1.0:
         return model
     k = model.hinge_k.copy()
-    if preset.fold_k is not None:
-        folds = model.hinge_law == FOLD
+    if preset.fold_k is not None:  # the kirigami folds (a specimen's tape-band creases keep the substrate's)
+        folds = (model.hinge_law == FOLD) & (model.hinge_group < len(HINGE_GROUPS))
         k[folds] = kirigami_fold_k(preset, model.hinge_length[folds])
     k[model.hinge_group == HINGE_GROUPS.index("ridge")] *= preset.ridge_ratio
     return model.with_(hinge_k=k)
@@ -210,7 +209,10 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
     preset : the specimen, and how it is modelled: its ``fold_k``, ``ridge_ratio`` and
         tube policy (``tube_subdivide``, ``tube_section``) are the defaults of the options
         below (:class:`~kiriskin.sim.calibration.Preset`); the model's ``preset`` is the one
-        with the options put in.
+        with the options put in. Its ``specimen`` (tubes only; a
+        :class:`~kiriskin.sim.calibration.Specimen` that is not rigid) adds the fabricated
+        tube's compliance (:mod:`kiriskin.sim.specimen`): elastic end strips (``ends="hinged"``),
+        tape bands at the panel edges, perforated creases; not with plate meshes.
     fold_k : the paper's connector stiffness ``k`` (N·mm/rad; three connectors per fold
         line, i.e. ``3 k / L_F`` per unit length); ``None``: the preset's (itself ``None``
         by default: the folds calibrated from the substrate, SPEC §8).
@@ -257,10 +259,16 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         section = preset.tube_section if layout == "tube" else "polygon"
     seed = _check_options(design, layout, n, m, noise=noise, ends=ends, subdivide=subdivide, section=section,
                           seed=seed)
+    spec = _check_specimen(preset, layout, ends=ends, subdivide=subdivide)
     topo = topology(layout, n, m, ends=ends)
     d = physical_design(design, preset)
     pl = _place(topo, d, cell_geometry(d), preset)
     seed_strain, lat_ref = _seed(pl, d, seed, imperfection)
+    bands: list[int] = []
+    if spec is not None and spec.end_strip > 0:  # the uncut substrate strips, elastic (Specimen)
+        specimen_.stretch_end_strips(pl, spec.end_strip, preset.substrate)
+    if spec is not None and spec.tape_band > 0:  # a band of bare substrate at every panel edge
+        bands = specimen_.add_tape_bands(pl, spec.tape_band, preset.substrate, period=2 * m * d.Ly)
     mesh = None
     if subdivide > 1:  # every panel and flap a plate mesh, conforming across the fold lines
         mesh = subdivide_polygons(pl.X, pl.polys, subdivide)
@@ -272,8 +280,29 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         pl.flat = tube(pl.flat)[0]
     if noise:  # random out-of-plane imperfection (a fabricated sheet is never perfect)
         X = X + noise * np.random.default_rng(noise_seed).standard_normal(len(X))[:, None] * normals
-    model, centre_of = _model(pl, X, mesh, preset, fold_limits, lat_ref)
-    return _layout(topo, pl, model, X, normals, mesh, centre_of, d, preset, seed_strain)
+    model, centre_of = _model(pl, X, mesh, preset, fold_limits, lat_ref, bands=bands)
+    if spec is not None:  # perforated creases: fold lines weaker than the uncut substrate
+        model = specimen_.weaken_creases(model, pl.HN, spec.crease_factor,
+                                         (HINGE_GROUPS.index("ridge"), HINGE_GROUPS.index("flap_fold")))
+    edges = specimen_.strip_edges(pl) if spec is not None and spec.end_strip > 0 else None
+    return _layout(topo, pl, model, X, normals, mesh, centre_of, d, preset, seed_strain, strip_edges=edges)
+
+
+def _check_specimen(preset: Preset, layout: str, *, ends: str, subdivide: int):
+    """The preset's :class:`~kiriskin.sim.calibration.Specimen` if it applies (tubes; ``None``
+    when rigid or absent), checked against the other options."""
+    spec = preset.specimen
+    if layout != "tube" or spec is None or spec.is_rigid:
+        return None
+    if spec.end_strip > 0 and ends != "hinged":
+        raise bad_value("end_strip", "0 with ends='clamped' (the elastic strip replaces the hinged strip panels)",
+                        spec.end_strip)
+    if subdivide > 1:
+        raise bad_value("subdivide", "1 for a specimen with compliance (Specimen.rigid() for plate meshes)",
+                        subdivide)
+    if spec.tape_band > 0 and preset.panel_thickness is None:
+        raise bad_value("tape_band", "0 without stiffening panels (no tape)", spec.tape_band)
+    return spec
 
 
 def _check_options(design: Design, layout: str, n: int, m: int, *, noise, ends, subdivide, section, seed) -> str:
@@ -509,14 +538,22 @@ def _seed(pl: _Placement, d: Design, seed: str, imperfection: float):
 
 
 # ------------------------------------------------------------------------- model
-def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat_ref):
+def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat_ref, bands=()):
     """Elements and their calibration, the image hinges across a periodic boundary, the
     fold stiffness (:func:`_fold_stiffness`). Returns the model and each panel polygon's
-    centre node."""
+    centre node. ``bands``: polygons of the specimen's tape bands (appended after the flaps):
+    their folds with each other and with the shrunk panels form the hinge group ``"band"``."""
     n_panel_polys = pl.n_panel_polys
+    n_flap_end = n_panel_polys + 2 * len(pl.HN)
+    hinge_groups = HINGE_GROUPS + (("band",) if len(bands) else ())
 
     def fold_group(a, b):
-        return 0 if a >= n_panel_polys and b >= n_panel_polys else 1
+        flap_a, flap_b = n_panel_polys <= a < n_flap_end, n_panel_polys <= b < n_flap_end
+        if flap_a and flap_b:
+            return 0
+        if flap_a or flap_b:
+            return 1
+        return 3 if len(bands) else 1
 
     if mesh is None:
         model_polys, parent, tri_t, tri_group = pl.polys, None, np.array(pl.poly_t), pl.poly_group
@@ -527,7 +564,7 @@ def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat
     model = from_panels(X, model_polys, thickness=tri_t, E=preset.E, nu=preset.nu,
                         fold_thickness=preset.substrate, length_scale=preset.length_scale,
                         panel_group=tri_group, bar_groups=BAR_GROUPS, fold_group=fold_group,
-                        hinge_groups=HINGE_GROUPS, fold_law=partial(fold_enhanced_linear, limits=fold_limits),
+                        hinge_groups=hinge_groups, fold_law=partial(fold_enhanced_linear, limits=fold_limits),
                         parent=parent, plate_law=partial(fold_enhanced_linear, limits=fold_limits))
     # flap-panel folds across a periodic boundary: the panel's centre as an image in the hinge's frame
     centre_of = {pi: n_centre0 + pi for pi in range(n_panel_polys)}  # from_panels adds centres in order
@@ -561,63 +598,14 @@ def _model(pl: _Placement, X: np.ndarray, mesh, preset: Preset, fold_limits, lat
 
 
 # ------------------------------------------------------------------------ layout
-def _edge_sets(topo: Topology, pl: _Placement, octagons: np.ndarray) -> dict[str, np.ndarray]:
-    """Boundary node sets: octagon vertices on the outer edges of the sheet, the end pivots,
-    the tips and pivots."""
-    sets: dict[str, list[int]] = {"left": [], "right": [], "bottom": [], "top": [], "left_pivots": [],
-                                  "right_pivots": []}
-    for pi, (c, p) in enumerate(pl.panel_cell):
-        ox, oy = PANEL_ORIGIN[p]
-        if c[0] == 0 and ox == -1:
-            sets["left"] += octagons[pi, list(EDGE_VERTICES["W"])].tolist()
-            # the pivot of the boundary hinge that is not there (a panel-owned "Op" node)
-            sets["left_pivots"] += [i for i in octagons[pi, list(EDGE_VERTICES["W"])] if pl.keys[i][0] == "Op"]
-        if c[0] == topo.n - 1 and ox == 0:
-            sets["right"] += octagons[pi, list(EDGE_VERTICES["E"])].tolist()
-            sets["right_pivots"] += [i for i in octagons[pi, list(EDGE_VERTICES["E"])] if pl.keys[i][0] == "Op"]
-        if c[1] == 0 and oy == -1:
-            sets["bottom"] += octagons[pi, list(EDGE_VERTICES["S"])].tolist()
-        if c[1] == topo.m - 1 and oy == 0:
-            sets["top"] += octagons[pi, list(EDGE_VERTICES["N"])].tolist()
-    node_sets = {k: np.unique(v) for k, v in sets.items() if v}
-    node_sets["tips"] = pl.HN[:, 1]
-    node_sets["pivots"] = np.unique(pl.HN[:, 0])
-    return node_sets
-
-
 def _layout(topo: Topology, pl: _Placement, model: Model, X, normals, mesh, centre_of, d: Design,
-            preset: Preset, seed_strain) -> KirigamiModel:
-    """The layout's node sets and boundary conditions (periodic cell; free sheet; tube on its
-    caps), and the :class:`KirigamiModel` that owns them."""
+            preset: Preset, seed_strain, strip_edges=None) -> KirigamiModel:
+    """The layout object's node sets and boundary conditions (:mod:`kiriskin.sim.layouts`:
+    periodic cell; free sheet; tube on its caps), and the :class:`KirigamiModel` that owns them."""
     layout, lat, HN, flat = topo.layout, pl.lat, pl.HN, pl.flat
     octagons = np.array(pl.octagons, np.int64)
-    node_sets = _edge_sets(topo, pl, octagons)
-    bcs: list = []
-    ref_nodes: tuple[int, ...] = ()
-    if layout == "cell":
-        bcs.append(bcs_.Periodic(np.array(pl.masters), np.array(pl.slaves), np.array(pl.shifts, float), lat))
-        bcs.append(bcs_.Support(np.array([HN[0, 0]])))
-    elif layout == "tube":
-        caps = [model.n_nodes, model.n_nodes + 1]
-        x_end = np.array([X[:, 0].min(), X[:, 0].max()])
-        cap_xyz = np.array([[x_end[0], 0, 0], [x_end[1], 0, 0]])
-        model = model.with_(nodes=np.concatenate([model.nodes, cap_xyz]))
-        ref_nodes = tuple(caps)
-        if topo.strips:  # every node of the strip panels (with their centres) follows its cap
-            for name, pick in (("strip_left", lambda x: x < 0), ("strip_right", lambda x: x > 0)):
-                sel = [pi for pi in pl.strip_polys if pick(np.mean(flat[pl.polys[pi], 0]))]
-                node_sets[name] = np.unique(np.concatenate([np.array(pl.polys[pi]) for pi in sel]
-                                                           + [np.array([centre_of[pi] for pi in sel])]
-                                                           + ([] if mesh is None else
-                                                              [mesh.triangles[np.isin(mesh.parent, sel)].ravel()])))
-            tied = ("strip_left", "strip_right")
-        else:
-            tied = ("left", "right")
-        bcs += [bcs_.RigidTie(node_sets[tied[0]], caps[0]), bcs_.RigidTie(node_sets[tied[1]], caps[1]),
-                bcs_.Support(np.array([caps[0]])), bcs_.Support(np.array([caps[1]]), "yz")]
-        node_sets["caps"] = np.array(caps)
-        normals = np.concatenate([normals, np.zeros((2, 3))])
-    model = model.with_(node_sets=node_sets)
+    parts = layout_for(topo, strip_edges=strip_edges).apply(topo, pl, model, X, normals, mesh, centre_of)
+    model, normals = parts.model, parts.normals
     # the perfect reference of the keyed nodes (θ and strains are measured against it)
     flat = np.concatenate([flat, np.full((model.n_nodes - len(flat), 3), np.nan)])
     pn = normals[octagons[:, 0]] if layout == "tube" else np.tile([0.0, 0, 1], (len(octagons), 1))
@@ -628,7 +616,7 @@ def _layout(topo: Topology, pl: _Placement, model: Model, X, normals, mesh, cent
     return KirigamiModel(
         model=model, design=d, preset=preset, layout=layout, n=topo.n, m=topo.m, hinge_nodes=HN,
         hinge_type=pl.htype, hinge_popup=pl.popup, hinge_normal=hn, octagons=octagons,
-        panel_sense=np.array(pl.sense), panel_normal=pn, bcs=tuple(bcs), lattice=lat,
+        panel_sense=np.array(pl.sense), panel_normal=pn, bcs=parts.bcs, lattice=lat,
         hinge_cell=np.array([c for c, _ in topo.hinges], np.int64).reshape(-1, 2),
         hinge_key=np.array([k for _, k in topo.hinges], np.int64), flat_nodes=flat, seed_strain=seed_strain,
-        ref_nodes=ref_nodes, panel_centres=np.array([centre_of[pi] for pi in pl.skin_polys], np.int64))
+        ref_nodes=parts.ref_nodes, panel_centres=np.array([centre_of[pi] for pi in pl.skin_polys], np.int64))
