@@ -30,6 +30,7 @@ from kiriskin.sim import bc as B
 from kiriskin.sim import measure
 from kiriskin.sim.arclength import solve_mgdcm
 from kiriskin.sim.calibration import PETG_PANELS, Preset
+from kiriskin.sim.imperfection import RandomField
 from kiriskin.sim.kirigami import KirigamiModel, build
 from kiriskin.sim.newton import solve_newton
 from kiriskin.sim.path import Path
@@ -247,7 +248,8 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
              n_increments: int = 40, imperfection: float = 0.02, ends: Literal["hinged", "clamped"] = "hinged",
              control: Literal["displacement", "arc-length"] = "displacement", noise: float = 0.0,
              noise_seed: int = 0, snap: bool | None = None, subdivide: int | None = None,
-             section: Literal["polygon", "circle"] | None = None, on_increment=None) -> Result:
+             section: Literal["polygon", "circle"] | None = None, on_increment=None,
+             field: RandomField | None = None) -> Result:
     """Tube pulled by ``displacement`` (mm) between its rigid end caps.
 
     ``ends`` (see :func:`kiriskin.sim.kirigami.build`): ``"hinged"`` joins the end
@@ -264,7 +266,8 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
     ``snap``, ``subdivide``, ``section`` (and ``fold_k``, ``ridge_ratio``) left ``None``
     take the preset's tube policy: ``run_tube(d, preset=PETG_NO_PANELS)`` is the thin
     circular plate-mesh skin that ``kiriskin simulate --tube --no-panels`` builds.
-    ``on_increment``: as in :func:`run_cell`.
+    ``on_increment``: as in :func:`run_cell`. ``field``: a seeded Gaussian random
+    imperfection of the skin (:class:`~kiriskin.sim.imperfection.RandomField`).
     """
     if control not in ("displacement", "arc-length"):
         raise bad_value("control", "'displacement' or 'arc-length'", control)
@@ -272,7 +275,7 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
         snap = preset.tube_snap
     km = build(design, "tube", n_axial, n_circ, preset=preset, fold_k=fold_k, ridge_ratio=ridge_ratio,
                imperfection=imperfection,
-               ends=ends, noise=noise, noise_seed=noise_seed, subdivide=subdivide, section=section)
+               ends=ends, noise=noise, noise_seed=noise_seed, subdivide=subdivide, section=section, field=field)
     cap = km.ref_nodes[1]
     problem = Problem.build(km.model, km.bcs + (B.Prescribed(np.array([cap]), "x", 1.0),))
     cb = _streamer(km, problem, on_increment, lambda p: p.reaction, lambda p: p.lam)
@@ -291,7 +294,8 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
 def run_sheet(design: Design, n: int, m: int, *, preset: Preset = PETG_PANELS, fold_k: float | None = None,
               ridge_ratio: float | None = None,
               eps_end: float | None = None, n_increments: int = 40, imperfection: float = 0.02,
-              planar: bool = False, subdivide: int = 1, on_increment=None) -> Result:
+              planar: bool = False, subdivide: int = 1, on_increment=None,
+              field: RandomField | None = None) -> Result:
     """``n × m`` sheet with free edges, gripped at the pivots of its end edges.
 
     The pivots where the left and right boundary hinges would be (one per end panel)
@@ -302,10 +306,10 @@ def run_sheet(design: Design, n: int, m: int, *, preset: Preset = PETG_PANELS, f
     holds every octagon vertex at z = 0 as in :func:`run_cell` (without it the edge
     panels of a free sheet, held by two hinges only, flop out of plane almost freely).
     ``subdivide`` meshes panels and flaps as plates (:func:`kiriskin.sim.kirigami.build`).
-    ``on_increment``: as in :func:`run_cell`.
+    ``on_increment``: as in :func:`run_cell`; ``field`` as in :func:`run_tube`.
     """
     km = build(design, "sheet", n, m, preset=preset, fold_k=fold_k, ridge_ratio=ridge_ratio,
-               imperfection=imperfection, subdivide=subdivide)
+               imperfection=imperfection, subdivide=subdivide, field=field)
     sets = km.model.node_sets
     left, right = sets["left_pivots"], sets["right_pivots"]
     width = float(km.model.nodes[right, 0].mean() - km.model.nodes[left, 0].mean())

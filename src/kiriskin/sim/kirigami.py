@@ -36,6 +36,7 @@ from kiriskin.geometry import CORNERS, HINGES, PANEL_ORIGIN, PANEL_SENSE, cell_g
 from kiriskin.sim import bc as bcs_
 from kiriskin.sim.calibration import PETG_PANELS, Preset, kirigami_fold_k
 from kiriskin.sim.dihedral import dihedral_angle
+from kiriskin.sim.imperfection import RandomField
 from kiriskin.sim.laws import fold_enhanced_linear
 from kiriskin.sim.model import FOLD, Model, from_panels
 from kiriskin.sim.plates import subdivide as subdivide_polygons
@@ -200,7 +201,8 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
           seed: Literal["auto", "mechanism", "tips"] = "auto",
           fold_limits: tuple[float, float] = KIRIGAMI_FOLD_LIMITS,
           ends: Literal["hinged", "clamped"] = "hinged", noise: float = 0.0, noise_seed: int = 0,
-          subdivide: int | None = None, section: Literal["polygon", "circle"] | None = None) -> KirigamiModel:
+          subdivide: int | None = None, section: Literal["polygon", "circle"] | None = None,
+          field: RandomField | None = None) -> KirigamiModel:
     """Build the model of ``design`` for a layout.
 
     Parameters
@@ -240,6 +242,10 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         ``r`` fold hinges along each fold line) — a thin sheet that can buckle, where the
         default N5B8 panel can only crease along its spokes. Sheets and tubes only; the random
         ``noise`` then moves every mesh node.
+    field : a seeded Gaussian random field of displacement along the sheet normal, with its
+        amplitude and correlation length (:class:`~kiriskin.sim.imperfection.RandomField`),
+        sampled on every node of the (seeded, wrapped) reference; added to the ``seed``
+        shape, which stays. ``None``: none.
     section : tubes only (``None``: the preset's ``tube_section``). ``"polygon"``: flat faces, the lattice lines at the corners of a
         regular ``2m``-gon (tubes with panels); ``"circle"``: every node on the circle of the
         same circumference (tubes without panels are circular, paper Section 5.1).
@@ -272,6 +278,8 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         pl.flat = tube(pl.flat)[0]
     if noise:  # random out-of-plane imperfection (a fabricated sheet is never perfect)
         X = X + noise * np.random.default_rng(noise_seed).standard_normal(len(X))[:, None] * normals
+    if field is not None:  # a spatially correlated one (kiriskin.sim.imperfection)
+        X = field.displace(X, normals)
     model, centre_of = _model(pl, X, mesh, preset, fold_limits, lat_ref)
     return _layout(topo, pl, model, X, normals, mesh, centre_of, d, preset, seed_strain)
 

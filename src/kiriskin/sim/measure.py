@@ -8,13 +8,19 @@
 * tip height of each hinge: ``(P - mean(O, Q+, Q-)) · n`` times the pop-up sign
   (``n`` the sheet normal at the hinge);
 * cell strains: the macro strains of a periodic cell; for sheets and tubes the mean
-  relative change of the distance between the same pivot in neighbouring cells.
+  relative change of the distance between the same pivot in neighbouring cells;
+* pop direction of each hinge (out/up or in/down, :func:`pop_directions`) and the counts
+  over a model (:func:`pop_counts`): the paper's tubes have "a few hinges [that] pop down
+  towards the tube's centre".
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from kiriskin.errors import bad_value
 from kiriskin.sim.kirigami import KirigamiModel
 
 
@@ -125,3 +131,57 @@ def grip_strain(km: KirigamiModel, x: np.ndarray) -> float:
     left, right = s["left_pivots"], s["right_pivots"]
     X0 = km.flat_nodes
     return float((x[right, 0].mean() - x[left, 0].mean()) / (X0[right, 0].mean() - X0[left, 0].mean()) - 1.0)
+
+
+#: A hinge counts as popped (up or down) once its tip stands this fraction of its length ℓ
+#: off its base along the normal (:func:`pop_directions`); nearer than that it is "flat".
+POP_THRESHOLD = 0.05
+
+
+def pop_directions(km: KirigamiModel, x: np.ndarray, *, threshold: float = POP_THRESHOLD) -> np.ndarray:
+    """Which way every hinge has popped (nh,): ``+1`` out (up, along the sheet normal; a tube's
+    outside), ``-1`` in (down; towards a tube's centre), ``0`` neither.
+
+    The tip's height above its base, ``(P - mean(O, Q+, Q-)) · n`` with ``n`` the hinge's
+    reference normal (``hinge_normal``; outward on a tube), against ``threshold · ℓ`` (``ℓ``
+    the hinge's reference length ``|P - O|``). Unlike :func:`tip_heights` the sign is not
+    the design's pop-up sense: compare with ``hinge_popup`` to find hinges that popped the
+    wrong way (:func:`pop_counts`).
+
+    >>> import numpy as np
+    >>> from kiriskin import catalogue
+    >>> from kiriskin.sim.kirigami import build
+    >>> km = build(catalogue.get("SN"), "sheet", 2, 2, imperfection=0)
+    >>> x = km.flat_nodes.copy()
+    >>> x[km.hinge_nodes[:, 1], 2] -= 1.0  # every tip 1 mm below the sheet
+    >>> np.unique(pop_directions(km, x)).tolist()
+    [-1]
+    """
+    if not (np.isfinite(threshold) and threshold >= 0):
+        raise bad_value("threshold", "a finite threshold >= 0 (fraction of the hinge length)", threshold)
+    O, P, Q0, Q1 = (x[km.hinge_nodes[:, i]] for i in range(4))
+    h = np.sum((P - (O + Q0 + Q1) / 3.0) * km.hinge_normal, axis=1)
+    ref = km.flat_nodes[km.hinge_nodes]
+    ell = np.linalg.norm(ref[:, 1] - ref[:, 0], axis=1)
+    out = np.zeros(len(h), np.int8)
+    out[h > threshold * ell] = 1
+    out[h < -threshold * ell] = -1
+    return out
+
+
+@dataclass(frozen=True)
+class PopCounts:
+    """How many hinges popped out (``up``), in (``down``) or neither (``flat``), and how many
+    popped against their design's pop-up sense (``wrong_way``)."""
+
+    up: int
+    down: int
+    flat: int
+    wrong_way: int
+
+
+def pop_counts(km: KirigamiModel, x: np.ndarray, *, threshold: float = POP_THRESHOLD) -> PopCounts:
+    """Count the hinges of :func:`pop_directions` at coordinates ``x``."""
+    d = pop_directions(km, x, threshold=threshold)
+    return PopCounts(int(np.sum(d > 0)), int(np.sum(d < 0)), int(np.sum(d == 0)),
+                     int(np.sum(d == -np.sign(km.hinge_popup).astype(np.int8))))
