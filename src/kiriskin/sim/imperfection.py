@@ -39,8 +39,8 @@ import numpy as np
 from kiriskin.errors import bad_value
 
 #: Random Fourier features of a sample: the marginal's excess kurtosis is ``-1.5 / F``
-#: (``-3.7e-4`` at 4096), so a sample is Gaussian to well within any ensemble's scatter.
-DEFAULT_FEATURES = 4096
+#: (``-1.5e-3`` at 1024), so a sample is Gaussian to well within any ensemble's scatter.
+DEFAULT_FEATURES = 1024
 #: Nodes per block of the ``(N, F)`` feature array (memory ≈ 8 · F · block bytes).
 _BLOCK = 2048
 

@@ -142,11 +142,13 @@ def pop_directions(km: KirigamiModel, x: np.ndarray, *, threshold: float = POP_T
     """Which way every hinge has popped (nh,): ``+1`` out (up, along the sheet normal; a tube's
     outside), ``-1`` in (down; towards a tube's centre), ``0`` neither.
 
-    The tip's height above its base, ``(P - mean(O, Q+, Q-)) · n`` with ``n`` the hinge's
-    reference normal (``hinge_normal``; outward on a tube), against ``threshold · ℓ`` (``ℓ``
-    the hinge's reference length ``|P - O|``). Unlike :func:`tip_heights` the sign is not
-    the design's pop-up sense: compare with ``hinge_popup`` to find hinges that popped the
-    wrong way (:func:`pop_counts`).
+    The tip's height above its base, ``h = (P - mean(O, Q+, Q-)) · n`` with ``n`` the hinge's
+    reference normal (``hinge_normal``; outward on a tube), measured from its value in the
+    perfect reference (``flat_nodes``: a tube's hinges across a corner line of the polygon
+    start with a height; the seed and random imperfections count as motion), against
+    ``threshold · ℓ`` (``ℓ`` the hinge's reference length ``|P - O|``). Unlike
+    :func:`tip_heights` the sign is not the design's pop-up sense: compare with
+    ``hinge_popup`` to find hinges that popped the wrong way (:func:`pop_counts`).
 
     >>> import numpy as np
     >>> from kiriskin import catalogue
@@ -159,8 +161,11 @@ def pop_directions(km: KirigamiModel, x: np.ndarray, *, threshold: float = POP_T
     """
     if not (np.isfinite(threshold) and threshold >= 0):
         raise bad_value("threshold", "a finite threshold >= 0 (fraction of the hinge length)", threshold)
-    O, P, Q0, Q1 = (x[km.hinge_nodes[:, i]] for i in range(4))
-    h = np.sum((P - (O + Q0 + Q1) / 3.0) * km.hinge_normal, axis=1)
+    def height(y):
+        O, P, Q0, Q1 = (y[km.hinge_nodes[:, i]] for i in range(4))
+        return np.sum((P - (O + Q0 + Q1) / 3.0) * km.hinge_normal, axis=1)
+
+    h = height(x) - height(km.flat_nodes)
     ref = km.flat_nodes[km.hinge_nodes]
     ell = np.linalg.norm(ref[:, 1] - ref[:, 0], axis=1)
     out = np.zeros(len(h), np.int8)
