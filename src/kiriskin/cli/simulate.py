@@ -65,6 +65,9 @@ def register(sub) -> None:
     m.add_argument("--force", action="store_true", help="read the Load rows as forces (MGDCM arc-length)")
     p.add_argument("--netcdf", default=None, help="write every observable (NetCDF, needs the maps extra)")
     p.add_argument("--vtk", default=None, help="folder for a VTK series (.vtu + .pvd)")
+    from kiriskin.cli import _ensemble as ensemble  # --ensemble N --seed S --imperfection MM --correlation MM ...
+
+    ensemble.add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -129,8 +132,13 @@ def _run_design(args) -> int:
     for opt, value in (("--csv", args.csv), ("--netcdf", args.netcdf)):
         if value:
             require_folder(value, opt)
+    from kiriskin.cli import _ensemble as ensemble
+
+    ensemble.check(args)
     designs = designio.load(args.design)
     preset = PETG_NO_PANELS if args.no_panels else PETG_PANELS
+    if args.ensemble is not None:
+        return ensemble.run(args, designs, preset)
     for d in designs:
         suffix = "" if len(designs) == 1 else f"_{safe_stem(d.label())}"
         layout = "cell" if args.cell else ("sheet" if args.sheet else "tube")
@@ -178,6 +186,9 @@ def _run_design(args) -> int:
 
 
 def _simulate(args, d, preset, analysis, on_increment):
+    from kiriskin.cli._ensemble import field_of
+
+    field = field_of(args)  # --imperfection MM --correlation MM --seed S: one random field
     if args.cell:
         return analysis.run_cell(d, preset=preset, fold_k=args.fold_k, ridge_ratio=args.ridge_ratio,
                                  eps_end=args.strain, n_increments=args.increments, planar=args.planar,
@@ -187,7 +198,7 @@ def _simulate(args, d, preset, analysis, on_increment):
         return analysis.run_sheet(d, args.sheet[0], args.sheet[1], preset=preset, fold_k=args.fold_k,
                                   ridge_ratio=args.ridge_ratio, subdivide=args.subdivide or 1,
                                   eps_end=args.strain, n_increments=args.increments, planar=args.planar,
-                                  on_increment=on_increment)
+                                  on_increment=on_increment, field=field)
     # the tube policy (plate mesh, section, snap) is the preset's unless given (docs/simulator.md)
     return analysis.run_tube(d, n_axial=args.axial, n_circ=args.circ, preset=preset, fold_k=args.fold_k,
                              ridge_ratio=args.ridge_ratio,
@@ -195,7 +206,7 @@ def _simulate(args, d, preset, analysis, on_increment):
                              control="arc-length" if args.arc_length else "displacement",
                              subdivide=args.subdivide, section=args.section,
                              snap=None if args.snap is None else bool(args.snap) and not args.arc_length,
-                             on_increment=on_increment)
+                             on_increment=on_increment, field=field)
 
 
 def _plausibility(r, preset) -> list[str]:

@@ -423,6 +423,22 @@ def _client_for(scheduler):
     return scheduler, False  # a Client
 
 
+def run_tasks(fn: Callable, indices: Iterable[int], *, scheduler=None, workers: int = 1) -> Iterable:
+    """The maps' executor for other work than map blocks (tube ensembles, :mod:`kiriskin.sim.ensemble`).
+
+    ``fn(index=i)`` runs task ``i`` here and returns ``(i, result)``; ``fn(index=i, client=c)``
+    submits it to a Dask client and returns the future of ``(i, result)``. Yields the pairs as
+    they finish: in order on threads (``workers``, 1 = serial), in completion order on Dask
+    (``scheduler``: an address or a ``dask.distributed.Client``, as :func:`run` takes).
+    """
+    client, own_client = _client_for(scheduler)
+    try:
+        yield from _executor_map(fn, indices, workers=int(workers), client=client)
+    finally:
+        if own_client:
+            client.close()
+
+
 def run(study: Study, store: str | Path | None = None, *, scheduler=None, workers: int | None = None,
         block_points: int | None = None, progress: bool | None = None,
         on_block: Callable[[int], None] | None = None, wait: bool = False):
