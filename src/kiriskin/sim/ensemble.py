@@ -157,10 +157,14 @@ def run_ensemble(spec: EnsembleSpec, *, scheduler=None, workers: int | None = No
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     require_counts(workers=workers)
     cluster = None
+    quiet = logging.getLogger("distributed")
+    level = quiet.level
     if isinstance(scheduler, str) and scheduler == "local":
         from dask.distributed import LocalCluster
 
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        quiet.setLevel(logging.WARNING)  # its start and stop are no news to the user
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.WARNING)
         scheduler = cluster.scheduler_address
     try:
         def task(index: int, client=None):
@@ -176,6 +180,7 @@ def run_ensemble(spec: EnsembleSpec, *, scheduler=None, workers: int | None = No
     finally:
         if cluster is not None:
             cluster.close()
+            quiet.setLevel(level)
     return tuple(out[i] for i in range(spec.n_runs))
 
 
