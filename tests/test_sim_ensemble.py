@@ -106,3 +106,19 @@ def test_spec_bad_input(kw, name):
 def test_cli_refuses_ensemble_flags_out_of_place(argv, match, capsys):
     assert main(argv) != 0
     assert match in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_single_run_with_a_field_is_the_api_run(capsys):
+    """``--imperfection A --correlation C --seed S`` without ``--ensemble``: one run with that field."""
+    from kiriskin.sim.analysis import run_tube
+    from kiriskin.sim.imperfection import RandomField
+
+    argv = ["simulate", "SN", "--tube", "--axial", "2", "--displacement", "0.2", "--increments", "1",
+            "--imperfection", "0.1", "--correlation", "3", "--seed", "5", "--json"]
+    assert main(argv) == 0
+    rec = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    r = run_tube(catalogue.get("SN"), n_axial=2, displacement=0.2, n_increments=1, field=RandomField(0.1, 3.0, 5))
+    assert rec["force_N"] == pytest.approx(float(r.obs.force[-1]), rel=FORCE_RTOL)
+    plain = run_tube(catalogue.get("SN"), n_axial=2, displacement=0.2, n_increments=1)
+    assert abs(float(plain.obs.force[-1]) - rec["force_N"]) > 1e-6  # the field changed the tube
