@@ -92,7 +92,8 @@ def run(args, designs, preset) -> int:
             d, args.ensemble, seed=0 if args.seed is None else args.seed,
             amplitude=E.DEFAULT_AMPLITUDE if args.imperfection is None else args.imperfection,
             correlation=E.DEFAULT_CORRELATION if args.correlation is None else args.correlation,
-            n_axial=args.axial, n_circ=args.circ, preset=preset, displacement=args.displacement,
+            n_axial=args.axial, n_circ=args.circ, preset=preset,
+            displacement=E.DEFAULT_DISPLACEMENT if args.displacement is None else args.displacement,
             n_increments=args.increments, threshold=args.pop_threshold)
         spec = E.with_options(spec, fold_k=args.fold_k, ridge_ratio=args.ridge_ratio, ends=args.ends,
                               subdivide=args.subdivide, section=args.section,

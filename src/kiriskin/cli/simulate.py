@@ -51,7 +51,8 @@ def register(sub) -> None:
     p.add_argument("--ends", choices=("hinged", "clamped"), default="hinged",
                    help="tube: end panels hinged to rigid strips on the caps (default) or their edges clamped")
     p.add_argument("--strain", type=float, default=None, help="cell/sheet: final eps_x (default: closed form at 0.95 theta*)")
-    p.add_argument("--displacement", type=float, default=20.0, help="tube: end displacement in mm (default 20)")
+    p.add_argument("--displacement", type=float, default=None,
+                   help="tube: end displacement in mm (default 20; --ensemble: 5)")
     p.add_argument("--increments", type=int, default=40, help="nominal number of increments (default 40)")
     p.add_argument("--csv", default=None,
                    help="write one row per converged increment here (streamed into NAME.partial.csv while the run "
@@ -202,7 +203,8 @@ def _simulate(args, d, preset, analysis, on_increment):
     # the tube policy (plate mesh, section, snap) is the preset's unless given (docs/simulator.md)
     return analysis.run_tube(d, n_axial=args.axial, n_circ=args.circ, preset=preset, fold_k=args.fold_k,
                              ridge_ratio=args.ridge_ratio,
-                             displacement=args.displacement, n_increments=args.increments, ends=args.ends,
+                             displacement=20.0 if args.displacement is None else args.displacement,
+                             n_increments=args.increments, ends=args.ends,
                              control="arc-length" if args.arc_length else "displacement",
                              subdivide=args.subdivide, section=args.section,
                              snap=None if args.snap is None else bool(args.snap) and not args.arc_length,

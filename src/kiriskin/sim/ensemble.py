@@ -43,6 +43,11 @@ DEFAULT_AMPLITUDE = 0.1
 #: panels' edges move together, neighbouring hinges independently).
 DEFAULT_CORRELATION = 3.0
 
+#: Default end displacement of an ensemble's runs (mm): shorter than a single run's 20 mm. The
+#: hinges pop out or in within the first millimetre and keep their side (docs/simulator.md), and an
+#: imperfect 5 x 4 tube with panels takes minutes to 20 mm where it takes tens of seconds to 5 mm.
+DEFAULT_DISPLACEMENT = 5.0
+
 
 @dataclass(frozen=True)
 class EnsembleSpec:
@@ -61,7 +66,7 @@ class EnsembleSpec:
     n_axial: int = 5
     n_circ: int = 4
     preset: Preset = PETG_PANELS
-    displacement: float = 20.0
+    displacement: float = DEFAULT_DISPLACEMENT
     n_increments: int = 40
     threshold: float = POP_THRESHOLD
     tube: tuple[tuple[str, object], ...] = ()
