@@ -43,9 +43,10 @@ DEFAULT_AMPLITUDE = 0.1
 #: panels' edges move together, neighbouring hinges independently).
 DEFAULT_CORRELATION = 3.0
 
-#: Default end displacement of an ensemble's runs (mm): shorter than a single run's 20 mm. The
-#: hinges pop out or in within the first millimetre and keep their side (docs/simulator.md), and an
-#: imperfect 5 x 4 tube with panels takes minutes to 20 mm where it takes tens of seconds to 5 mm.
+#: Default end displacement of an ensemble's runs (mm): shorter than a single run's 20 mm, for cost
+#: (an imperfect 5 x 4 tube with panels needs minutes to 20 mm on a busy 2-core machine, far more
+#: than the perfect tube's 8 s). The counts are those at the displacement reached: hinges do change
+#: sides along the path (docs/simulator.md, *Random imperfections*).
 DEFAULT_DISPLACEMENT = 5.0
 
 
