@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field as dataclass_field, replace
 from typing import Callable
 
 import numpy as np
@@ -114,7 +114,7 @@ class EnsembleRun:
     flat: int
     wrong_way: int
     seconds: float
-    tip_heights: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False, compare=False)
+    tip_heights: np.ndarray = dataclass_field(default_factory=lambda: np.zeros(0), repr=False, compare=False)
 
 
 def run_one(spec: EnsembleSpec, run: int) -> EnsembleRun:

@@ -78,7 +78,8 @@ def table(spec: EnsembleSpec, runs: tuple[EnsembleRun, ...], summary: EnsembleSu
             f"{spec.seed}, imperfection {spec.amplitude:g} mm rms, correlation {spec.correlation:g} mm, to "
             f"{spec.displacement:g} mm; {summary.completed} completed; {summary.hinges} hinges, pop threshold "
             f"{spec.threshold:g} l")
-    lines = [head, f"{'run':>4} {'field_seed':>11} {'u_mm':>7} {'force_N':>10} {'down':>5} {'up':>5} {'flat':>5}  status"]
+    lines = [head, f"{'run':>4} {'field_seed':>11} {'u_mm':>7} {'force_N':>10} {'down':>5} {'up':>5} "
+                   f"{'flat':>5}  status"]
     for r in runs:
         lines.append(f"{r.run:>4} {r.field_seed:>11} {r.displacement_mm:>7.3g} {r.force_N:>10.4g} {r.down:>5} "
                      f"{r.up:>5} {r.flat:>5}  {'completed' if r.completed else 'stopped: ' + r.message}")
