@@ -116,7 +116,10 @@ def plot_histograms(results: Sequence[tuple[EnsembleSpec, tuple[EnsembleRun, ...
         ax.set_title(f"{summary.design}: {summary.runs} runs, {spec.amplitude:g} mm / {spec.correlation:g} mm\n"
                      f"mean {summary.down_mean:.3g}, median {summary.down_median:g} down; to "
                      f"{summary.displacement_min_mm:.3g} mm", fontsize=9)
-        ax.yaxis.get_major_locator().set_params(integer=True)
+        from matplotlib.ticker import MaxNLocator
+
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     fig.tight_layout()
     if path is not None:
         fmt = Path(path).suffix.lstrip(".") or "png"
