@@ -127,3 +127,54 @@ def test_every_catalogue_design_with_a_mechanism_is_predicted():
     r = predict_strip([catalogue.get(n) for n in names])
     assert np.all(np.isfinite(r.anisotropy)), dict(zip(names, r.anisotropy))
     assert r.anisotropy[names.index("FIG4")] == pytest.approx(1.132, abs=0.005)
+
+
+#: The strip's forces computed by the previous solver (commit c2a7247: one Newton damping for the
+#: whole batch, no dropped stragglers, the chain-rule dihedral Hessian), batches of 32, on this
+#: machine: (λ1 = λ3 = λ4, λ2) of AP's family -> (up_N, down_N); and catalogue designs.
+PREVIOUS_RANDOM = {
+    (0.3079146855055481, 0.6503289280267999): (0.32236135260600024, -0.35424447582732593),
+    (0.5651022309110887, 0.7472986315601499): (0.669644645134458, -0.6975142770417159),
+    (0.49179862439359934, 0.6336496766719489): (0.387250666263231, -0.4244290690578911),
+    (0.5740289695151073, 0.5989937453059826): (0.7355136782482448, -0.7476901924818394),
+    (0.20109540006805926, 0.7487194547668428): (0.5796965257846249, -0.5966549894749945),
+    (0.5768452442025991, 0.4097334941825173): (0.27951992652635393, -0.25000237982543055),  # a straggler
+}
+PREVIOUS_CATALOGUE = {"SN": (1.088121678237042, -1.0881067635569892), "SP": (0.8214052019463121, -0.8214006878328072),
+                      "AN": (0.5056455621990967, -0.4527373208284734), "AP": (1.1390122972214984, -1.0792416443368036)}
+#: Faster path against the previous one: both are Newton solutions to a relative force tolerance of
+#: 1e-6 (STRIP_TOL) from different iterates; 128 random designs differed by at most 1.9e-6.
+PREVIOUS_TOL = 1e-5
+
+
+@pytest.mark.parametrize("drop_after", [None, 6])
+def test_faster_solver_equals_the_previous_one(catalogue_strip, monkeypatch, drop_after):
+    """Random designs and the catalogue as the previous solver computed them; with ``drop_after = 6``
+    (and up to half the blocks) the batch surely drops stragglers, which are then solved apart."""
+    import kiriskin.friction.strip as S
+    import kiriskin.sim.contact.driver as D
+
+    dropped = []
+    batch = S._batch
+
+    def spy(*a, **k):
+        r, d = batch(*a, **k)
+        dropped.append(int(d.sum()))
+        return r, d
+
+    monkeypatch.setattr(S, "_batch", spy)
+    if drop_after is not None:
+        monkeypatch.setattr(S, "STRIP_DROP_AFTER", drop_after)
+        monkeypatch.setattr(D, "DROP_SHARE", 0.5)
+    ap = catalogue.get("AP")
+    designs = [ap.with_(lam=(l1, l2, l1, l1), name="") for l1, l2 in PREVIOUS_RANDOM]
+    r = predict_strip(designs)
+    if drop_after is not None:
+        assert dropped[0] >= 1, dropped
+    ref = np.array(list(PREVIOUS_RANDOM.values()))
+    np.testing.assert_allclose(r.up_N, ref[:, 0], rtol=PREVIOUS_TOL)
+    np.testing.assert_allclose(r.down_N, ref[:, 1], rtol=PREVIOUS_TOL)
+    idx, rc = catalogue_strip
+    for name, (up, down) in PREVIOUS_CATALOGUE.items():
+        assert rc.up_N[idx[name]] == pytest.approx(up, rel=PREVIOUS_TOL)
+        assert rc.down_N[idx[name]] == pytest.approx(down, rel=PREVIOUS_TOL)

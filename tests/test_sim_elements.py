@@ -10,6 +10,8 @@ from kiriskin.sim.laws import bend_superlinear, fold_enhanced_linear, linear, og
 from kiriskin.sim.model import Model
 
 RTOL = 1e-6
+#: Two exact formulas of the dihedral Hessian agree to this fraction of its largest entry (round-off).
+HESSIAN_ROUNDOFF = 1e-12
 
 
 def _fd_check(energy, force, tangent, x0, h):
@@ -267,3 +269,16 @@ def test_dihedral_in_blocks_equals_one_piece():
         np.testing.assert_array_equal(a, b)
     t, g, h = D.dihedral(x, hessian=False)
     assert h is None and np.array_equal(g, whole[1])
+
+
+def test_dihedral_hessian_by_blocks_equals_the_chain_rule():
+    """The Hessian assembled node block by node block equals the chain rule through the 3 × 12
+    Jacobians (the first implementation), to round-off, on random, near-flat and folded hinges."""
+    from kiriskin.sim import dihedral as D
+
+    rng = np.random.default_rng(11)
+    x = np.concatenate([rng.standard_normal((300, 4, 3)), np.stack(_hinge_configs())])
+    H = D._dihedral(x, True)[2]
+    ref = D._hessian_chain_rule(x)
+    scale = np.max(np.abs(ref), axis=(1, 2))
+    assert np.max(np.max(np.abs(H - ref), axis=(1, 2)) / scale) <= HESSIAN_ROUNDOFF

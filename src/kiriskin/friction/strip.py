@@ -266,7 +266,8 @@ def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool 
                       max_iter=CAREFUL_MAX_ITER if careful else STRIP_MAX_ITER,
                       max_cuts=CAREFUL_MAX_CUTS if careful else STRIP_MAX_CUTS, damp_cycles=not careful,
                       tol=Tolerances(force=STRIP_TOL, disp=STRIP_TOL),
-                      max_increment_move=np.inf)  # the slides are meant to change the state in one go
+                      max_increment_move=np.inf,  # the slides are meant to change the state in one go
+                      drop_after=None if careful or len(cells) == 1 else STRIP_DROP_AFTER)
     finally:
         driver_log.setLevel(level)
     if not h.completed:
@@ -301,9 +302,15 @@ def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool 
         tot = f_b.sum()
         if tot > 0:
             touch[b] = np.bincount(own, weights=f_b, minlength=5)[:5] / tot
+    dropped = np.zeros(len(cells), bool)
+    dropped[h.dropped_blocks] = True
+    for key in out:
+        out[key][dropped] = np.nan
+    touch[dropped] = np.nan
+    steady[dropped] = False
     with np.errstate(invalid="ignore", divide="ignore"):
         aniso = np.abs(out["down_N"]) / np.abs(out["up_N"])
-    return dict(out, anisotropy=aniso, steady=steady, touch=touch)
+    return dict(out, anisotropy=aniso, steady=steady, touch=touch), dropped
 
 
 #: The strip opens at most to this fraction of min λ: at θ = λ a hinge is folded flat and its ridge
@@ -316,6 +323,10 @@ STRIP_TOL: float = 1e-6
 #: must fail fast rather than hold up the others.
 STRIP_MAX_ITER: int = 40
 STRIP_MAX_CUTS: int = 1
+#: From this Newton iteration on, a batch drops its stragglers (the few designs still far from
+#: converged: ``drop_after`` of :func:`kiriskin.sim.contact.run_steps`), which are then run alone,
+#: instead of holding up the batch (most designs converge in 8-13 iterations).
+STRIP_DROP_AFTER: int = 14
 #: A design that fails alone is run once more carefully: the foam pressed in this many increments,
 #: with these iterations and cuts and full Newton steps (FIG4 converges only so).
 CAREFUL_APPROACH: int = 2
@@ -354,11 +365,11 @@ def predict_strip(designs: Sequence[Design], setup: StripSetup = StripSetup(), *
         # a batch is one Newton solve: if one design cannot follow, halve the batch (a design that
         # fails alone gets NaN and a warning)
         try:
-            r = _batch([designs[i] for i in sel], theta[sel], setup, preset)
+            r, dropped = _batch([designs[i] for i in sel], theta[sel], setup, preset)
         except (AnalysisError, ArithmeticError) as exc:
             if len(sel) == 1:  # alone, once more with the careful settings, then give up
                 try:
-                    r = _batch([designs[sel[0]]], theta[sel], setup, preset, careful=True)
+                    r, _ = _batch([designs[sel[0]]], theta[sel], setup, preset, careful=True)
                 except (AnalysisError, ArithmeticError) as exc2:
                     log.warning("strip drag of %s failed: %s", designs[sel[0]].label(), exc2)
                     return
@@ -371,6 +382,8 @@ def predict_strip(designs: Sequence[Design], setup: StripSetup = StripSetup(), *
             return
         for k, v in r.items():
             res[k][sel] = v
+        if dropped.any():  # the stragglers the batch dropped, in a batch of their own
+            run(sel[dropped])
 
     for s in range(0, len(idx), batch):
         run(idx[s:s + batch])

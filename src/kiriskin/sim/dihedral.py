@@ -107,7 +107,66 @@ def _dihedral(x: np.ndarray, hessian: bool):
     grad = np.concatenate([g1, g2, g3, g4], axis=1)
     if not hessian:
         return theta, grad, None
-    # Jacobians (nh, 3, 12) / (nh, 12)
+    return theta, grad, _hessian(rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4)
+
+
+def _skew_fast(v: np.ndarray) -> np.ndarray:
+    """``[v]×`` of (n, 3) vectors, (n, 3, 3), by assignment."""
+    S = np.zeros((len(v), 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+    return S
+
+
+def _hessian(rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4) -> np.ndarray:
+    """The Hessian (nh, 12, 12): the chain rule of :func:`_hessian_chain_rule` with the constant
+    Jacobians of ``r_kj, r_ij, r_kl`` applied by hand — each 3 × 3 node block of ``∂m``, ``∂n`` is
+    ``±[v]×`` of one vector, and ``P [v]× = [v]× - (2/|m|²) m ⊗ (m × v)`` for
+    ``P = I - 2 m mᵀ/|m|²`` — so no (3 × 3)·(3 × 12) products are formed."""
+    nh = len(m)
+    outer = lambda u, v: u[:, :, None] * v[:, None, :]  # noqa: E731
+    PS = lambda P, w, v: _skew_fast(v) - (2.0 / P)[:, None, None] * outer(w, np.cross(w, v))  # noqa: E731
+    mij, mkj = PS(mm, m, rij), PS(mm, m, rkj)
+    nkl, nkj = PS(nn, n, rkl), PS(nn, n, rkj)
+    # (s/|m|²) P_m ∂m and -(s/|n|²) P_n ∂n, (nh, 3, 12), node blocks 1..4
+    fm, fn = (s / mm)[:, None, None], -(s / nn)[:, None, None]
+    J3 = np.zeros((nh, 3, 12))
+    J3[:, :, 0:3], J3[:, :, 3:6], J3[:, :, 6:9] = fm * (mkj - mij), fm * mij, -fm * mkj
+    J4 = np.zeros((nh, 3, 12))
+    J4[:, :, 0:3], J4[:, :, 3:6], J4[:, :, 9:12] = fn * nkl, fn * (nkj - nkl), -fn * nkj
+    # ∂|r_kj|, ∂a, ∂b (nh, 12)
+    e = rkj / s[:, None]
+    inv = (1.0 / s2)[:, None]
+    ta, tb = (2.0 * a)[:, None] * inv * rkj, (2.0 * b)[:, None] * inv * rkj
+    Js = np.zeros((nh, 12))
+    Js[:, 0:3], Js[:, 3:6] = -e, e
+    Ja = np.zeros((nh, 12))
+    Ja[:, 0:3], Ja[:, 3:6], Ja[:, 6:9] = -(rkj + rij) * inv + ta, rij * inv - ta, rkj * inv
+    Jb = np.zeros((nh, 12))
+    Jb[:, 0:3], Jb[:, 3:6], Jb[:, 9:12] = -rkl * inv + tb, (rkj + rkl) * inv - tb, -rkj * inv
+    J3 += outer(m / mm[:, None], Js)
+    J4 -= outer(n / nn[:, None], Js)
+    H = np.empty((nh, 12, 12))
+    G = outer(g3, Ja) - outer(g4, Jb)
+    c = lambda v: v[:, None, None]  # noqa: E731
+    H[:, 0:3] = G + c(a - 1.0) * J3 - c(b) * J4
+    H[:, 3:6] = c(b - 1.0) * J4 - c(a) * J3 - G
+    H[:, 6:9], H[:, 9:12] = J3, J4
+    return 0.5 * (H + np.transpose(H, (0, 2, 1)))
+
+
+def _hessian_chain_rule(x: np.ndarray) -> np.ndarray:
+    """The Hessian (nh, 12, 12) by the chain rule through the (3 × 12) Jacobians of ``r_kj, r_ij,
+    r_kl``: the first implementation, kept as the reference of :func:`_hessian` (the tests)."""
+    rkj, rij, rkl, m, n = _vectors(x)
+    mm = np.sum(m * m, axis=1)
+    nn = np.sum(n * n, axis=1)
+    s2 = np.sum(rkj * rkj, axis=1)
+    s = np.sqrt(s2)
+    a = np.sum(rij * rkj, axis=1) / s2
+    b = np.sum(rkl * rkj, axis=1) / s2
+    g3 = (s / mm)[:, None] * m
+    g4 = -(s / nn)[:, None] * n
     Jm = _skew(rij) @ _J_KJ - _skew(rkj) @ _J_IJ
     Jn = _skew(rkj) @ _J_KL - _skew(rkl) @ _J_KJ
     Js = (rkj / s[:, None]) @ _J_KJ
@@ -121,5 +180,4 @@ def _dihedral(x: np.ndarray, hessian: bool):
     J1 = outer(g3, Ja) + (a - 1.0)[:, None, None] * J3 - outer(g4, Jb) - b[:, None, None] * J4
     J2 = outer(g4, Jb) + (b - 1.0)[:, None, None] * J4 - outer(g3, Ja) - a[:, None, None] * J3
     H = np.concatenate([J1, J2, J3, J4], axis=1)
-    H = 0.5 * (H + np.transpose(H, (0, 2, 1)))
-    return theta, grad, H
+    return 0.5 * (H + np.transpose(H, (0, 2, 1)))

@@ -124,7 +124,8 @@ class ContactHistory:
     ``max_penetration`` (mm), ``dissipation`` (cumulative friction work, N·mm), ``energy``
     (elastic, N·mm), ``kinetic`` (N·mm), ``iterations``, ``residuals`` (Newton residual norms of
     the last solve), ``dynamic`` (integrated by HHT-α or crossed dynamically), and
-    ``slip_events`` ``[(time, force_drop_N, nodes)]``; ``completed``/``message``."""
+    ``slip_events`` ``[(time, force_drop_N, nodes)]``; ``dropped_blocks`` (blocks a batch gave
+    up, see ``drop_after`` of :func:`run_steps`); ``completed``/``message``."""
 
     reaction_dofs: np.ndarray
     contact_nodes: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
@@ -148,6 +149,7 @@ class ContactHistory:
     residuals: list = field(default_factory=list)
     dynamic: list = field(default_factory=list)
     slip_events: list = field(default_factory=list)
+    dropped_blocks: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     completed: bool = True
     message: str = ""
 
@@ -290,6 +292,15 @@ class _System:
             self.dof_block = nb[first // 3]
             self.node_block = nb
             self.n_blocks = int(nb.max(initial=-1)) + 1
+        #: blocks dropped by Newton (see ``drop_after`` of :func:`run_steps`), held where they were
+        self.dropped = np.zeros(1 if self.dof_block is None else self.n_blocks, bool)
+        self.drop_after = None
+
+    def live(self, v: np.ndarray) -> np.ndarray:
+        """``v`` (reduced dofs) with the entries of dropped blocks zeroed (``v`` itself if there are none)."""
+        if self.dof_block is None or not self.dropped.any():
+            return v
+        return np.where(self.dropped[self.dof_block], 0.0, v)
 
     def limit(self, dq: np.ndarray, ev: "_Eval | None" = None) -> np.ndarray:
         """A Newton correction scaled so that no node moves more than ``max_move`` and no contact node
@@ -388,6 +399,11 @@ class _System:
 STALL_START: int = 4
 STALL_RATIO: float = 0.9
 MIN_DAMPING: float = 1.0 / 64
+#: Dropping the stragglers of a batch (``drop_after`` of :func:`run_steps`): from that iteration on, a
+#: block whose residual is above ``DROP_RESIDUAL`` times the force scale (far from Newton's quadratic
+#: range) is dropped if such blocks are at most ``DROP_SHARE`` of the blocks still solved.
+DROP_RESIDUAL: float = 1e-4
+DROP_SHARE: float = 0.25
 
 
 def _newton(sy: _System, q, lam, zp, off, state, *, tol: Tolerances, max_iter: int, q_start,
@@ -396,15 +412,30 @@ def _newton(sy: _System, q, lam, zp, off, state, *, tol: Tolerances, max_iter: i
     ffloor, lfloor = sy.floors
     dq_norm = prev = np.inf
     hist = []
-    damping = 1.0
+    # damping per block (independent models solved together): a block that cycles does not slow the others
+    nb = 1 if sy.dof_block is None else sy.n_blocks
+    damping = np.ones(nb)
+    block_hist = []
     for it in range(max_iter + 1):
         ev = sy.evaluate(q, lam, zp, off, state)
-        R = ev.R if dyn is None else dyn.residual(q, ev)
+        R = sy.live(ev.R if dyn is None else dyn.residual(q, ev))
         rn = float(np.linalg.norm(R))
         hist.append(rn)
+        block_hist.append(np.array([rn]) if sy.dof_block is None else
+                          np.sqrt(np.bincount(sy.dof_block, weights=R * R, minlength=nb)))
         if not np.isfinite(rn):
             raise SolverError("non-finite residual")
         scale = ev.scale if dyn is None else max(ev.scale, dyn.scale)
+        if dyn is None and sy.drop_after is not None and it >= sy.drop_after and nb > 1:
+            # stragglers of a batch: blocks still far from converged are dropped if they are few
+            far = ~sy.dropped & (block_hist[-1] > DROP_RESIDUAL * scale)
+            if far.any() and far.sum() <= DROP_SHARE * (~sy.dropped).sum():
+                sy.dropped |= far
+                log.info("dropped blocks %s after %d iterations", np.flatnonzero(far).tolist(), it)
+                R = sy.live(R)
+                rn = float(np.linalg.norm(R))
+                hist[-1] = rn
+                block_hist[-1] = np.where(sy.dropped, 0.0, block_hist[-1])
         if len(q) == 0:  # everything prescribed
             return ev, it, hist
         ok_r = rn <= max(tol.force * scale, ffloor)
@@ -416,13 +447,14 @@ def _newton(sy: _System, q, lam, zp, off, state, *, tol: Tolerances, max_iter: i
         K = ev.K if dyn is None else dyn.tangent(ev)
         # a residual that has not fallen over two iterations is a cycle of the contact active set (a
         # node in, out, in ...): shorter steps until it falls again, then longer ones back to full
-        if dyn is not None or not getattr(sy, "damp_cycles", True):  # an HHT step keeps full Newton steps
-            pass
-        elif it >= STALL_START and rn > STALL_RATIO * hist[-3]:
-            damping = max(damping * 0.5, MIN_DAMPING)
-        elif it >= 1 and rn < hist[-2]:
-            damping = min(2.0 * damping, 1.0)
-        dq = damping * sy.limit(sy.factor(ev, K).solve(R), ev)
+        if dyn is None and getattr(sy, "damp_cycles", True):  # an HHT step keeps full Newton steps
+            r = block_hist[-1]
+            stall = r > STALL_RATIO * block_hist[-3] if it >= STALL_START else np.zeros(nb, bool)
+            fall = r < block_hist[-2] if it >= 1 else np.zeros(nb, bool)
+            damping = np.where(stall, np.maximum(damping * 0.5, MIN_DAMPING),
+                               np.where(fall, np.minimum(2.0 * damping, 1.0), damping))
+        dq = sy.live(sy.limit(sy.factor(ev, K).solve(R), ev))
+        dq = dq * (damping[0] if sy.dof_block is None else damping[sy.dof_block])
         q = q + dq
         prev, dq_norm = dq_norm, float(np.linalg.norm(dq))
     raise SolverError(f"Newton did not converge in {max_iter} iterations (|R| = {rn:.3e}; "
@@ -486,7 +518,7 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
               crossing: Crossing | None = Crossing(), density: float | None = None, thickness=None,
               mass: np.ndarray | None = None, slip_drop: float | None = None,
               max_increment_move: float | None = None, blocks: np.ndarray | None = None,
-              damp_cycles: bool = True) -> ContactHistory:
+              damp_cycles: bool = True, drop_after: int | None = None) -> ContactHistory:
     """Run ``steps`` on ``model`` with boundary conditions ``bcs`` and optional ``contact``.
 
     Parameters
@@ -507,6 +539,10 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
         same iterates per block as the models would alone.
     damp_cycles : halve the quasi-static Newton step while the residual cycles (:data:`STALL_RATIO`);
         ``False``: full steps, as before (some states converge only so).
+    drop_after : with ``blocks``, the Newton iteration from which the stragglers of a batch are
+        dropped (:data:`DROP_RESIDUAL`, :data:`DROP_SHARE`): a dropped block is held where it was for
+        the rest of the run, left out of every convergence test, and listed in the history's
+        ``dropped_blocks`` (its results are meaningless: solve it alone). ``None``: never.
 
     Returns
     -------
@@ -520,6 +556,10 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
             raise bad_value(f"steps[{i}]", "a Step", s)
     sy = _System(model, bcs, steps, contact, z0, blocks)
     sy.damp_cycles = bool(damp_cycles)
+    if drop_after is not None:
+        if int(drop_after) != drop_after or drop_after < 1:
+            raise bad_value("drop_after", "an integer >= 1 or None", drop_after)
+        sy.drop_after = int(drop_after)
     sy.floors = _floors(sy.problem, tol)
     if max_increment_move is not None:
         if not max_increment_move > 0:
@@ -598,6 +638,7 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
             log.warning(hist.message)
             break
         t_step0 += duration
+    hist.dropped_blocks = np.flatnonzero(sy.dropped) if sy.dof_block is not None else np.zeros(0, np.int64)
     return hist.finish(slip_drop)
 
 
@@ -658,7 +699,7 @@ def _static_increment(sy, cur: _Cursor, target, *, tol, max_iter, max_cuts, cros
                       else cur.q.copy())
             st = _trial_state(cur)
             ev, its, res = _solve_static(sy, q_pred, lam, zp, off, st, tol=tol, max_iter=max_iter, q_start=cur.q)
-            jump = float(np.max(np.abs(sy.Tu @ (ev.q - cur.q)), initial=0.0))
+            jump = float(np.max(np.abs(sy.Tu @ sy.live(ev.q - cur.q)), initial=0.0))
             if jump > sy.max_increment_move:  # too long an increment, or a jump: it does not shrink when cut
                 raise SolverError(f"a node moves {jump:.3g} mm in one increment "
                                   f"(> max_increment_move = {sy.max_increment_move:.3g} mm)")
@@ -693,7 +734,7 @@ def _predict(sy, cur: _Cursor, dlam, dzp, doff) -> np.ndarray:
     ev = sy.evaluate(cur.q, cur.lam, cur.zp, cur.off, cur.state, stick=True) if sy.setup is not None else cur.ev
     dz_u = (dlam * sy.g + dzp)[: sy.nu]
     rhs = sy.T.T @ (dlam * sy.F) - sy.Tu.T @ sy.k_times(ev, dz_u, doff)
-    return cur.q + sy.limit(sy.factor(ev).solve(rhs), ev)
+    return cur.q + sy.live(sy.limit(sy.factor(ev).solve(rhs), ev))
 
 
 def _dynamic_increment(sy, cur: _Cursor, target, dt, dp: Dynamics, Mr, Cr, *, tol, max_iter, max_cuts):
