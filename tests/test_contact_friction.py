@@ -295,3 +295,19 @@ def test_a_slip_jump_too_long_for_an_increment_is_crossed_dynamically():
     assert (2 * muk - mus) * N_LOAD * 0.999 <= F[i] <= muk * N_LOAD * 1.001
     assert len(h.slip_events) >= 1
     assert (mus - muk) * N_LOAD * 0.5 < h.slip_events[0][1] <= 2 * (mus - muk) * N_LOAD * 1.001
+
+
+def test_tributary_area_of_a_folded_cell_is_the_panel_by_panel_sum():
+    """The vectorised tributary areas (panels grouped by vertex count) equal each panel's own area
+    (:func:`kiriskin.sim.model._polygon_area_centroid`) shared by its vertices, on a folded cell."""
+    from kiriskin import catalogue
+    from kiriskin.sim.contact import tributary_area
+    from kiriskin.sim.kirigami import build
+    from kiriskin.sim.model import _polygon_area_centroid
+
+    m = build(catalogue.get("AP"), "cell", imperfection=0.5, seed="mechanism").model
+    ref = np.zeros(m.n_nodes)
+    for p in m.panels:
+        np.add.at(ref, p, abs(_polygon_area_centroid(m.nodes[p])[0]) / len(p))
+    assert len({len(p) for p in m.panels}) > 1
+    np.testing.assert_allclose(tributary_area(m), ref, rtol=1e-13, atol=0)

@@ -182,3 +182,26 @@ def test_candidate_margin_changes_nothing_but_the_work():
     far = cut.gap != full.gap
     assert far.any()
     assert np.all(cut.gap[far] <= full.gap[far]) and np.all(cut.gap[far] >= 0.2)
+
+
+@pytest.mark.parametrize("anchor_shift", [0.0, 5.0])
+def test_contact_blocks_scattered_into_the_tangent_equal_the_sparse_product(anchor_shift):
+    """The driver adds the contact nodes' 3 × 3 blocks into the reduced tangent's own pattern by one
+    scatter (periodic ties included): the same matrix as ``K + Tᵀ K_c T`` by sparse products, in
+    stick (anchors where the nodes are) and in slip (anchors 5 mm away)."""
+    from kiriskin import catalogue
+    from kiriskin.friction.strip import StripSetup, _contact, opened_cell, stack
+    from kiriskin.sim.contact import driver as D
+
+    cells = [opened_cell(catalogue.get(n), 0.3) for n in ("AP", "SN")]
+    strip = stack(cells)
+    contact, _ = _contact(StripSetup(), strip)
+    sy = D._System(strip.model, strip.bcs, [D.Step()], contact, None, None)
+    assert sy.contact_scatter is not None
+    st = sy.setup.initial_state(strip.model.nodes, np.zeros(3))
+    st = ContactState(st.anchor - [anchor_shift, 0.0, 0.0], st.sliding, st.lam)
+    ev = sy.evaluate(sy.q0, 0.0, sy.zp0, np.array([0.0, 0.0, -0.6]), st)
+    assert ev.contact.active.sum() >= 4 and (ev.contact.slip[ev.contact.active].all() == (anchor_shift > 0))
+    ref = sy.problem.reduced.matrix(ev.kb, ev.kh) + sy._contact_matrix(ev.contact)
+    scale = abs(ref).max()
+    assert abs(ev.K - ref).max() <= 1e-14 * scale

@@ -272,6 +272,7 @@ class _System:
         self.zp0 = np.zeros(d.n_z)
         self.zp0[constrained] = z0[constrained]
         self.setup = contact.setup(model) if contact is not None else None
+        self.contact_scatter = None
         L = np.linalg.norm(model.nodes[model.bars[:, 1]] - model.nodes[model.bars[:, 0]], axis=1)
         self.max_move = MAX_MOVE * float(np.median(L)) if len(L) else np.inf
         self.max_increment_move = JUMP_FRACTION * float(np.median(L)) if len(L) else np.inf
@@ -280,6 +281,7 @@ class _System:
             self.setup = replace(self.setup, margin=CANDIDATE_MARGIN * self.max_move)
             cd = (3 * self.setup.nodes[:, None] + np.arange(3)).ravel()
             self.Tc = sp.csr_matrix(self.Tu[cd])
+            self.contact_scatter = _contact_scatter(self.Tc, self.problem.reduced)
         self.floors = None
         # independent blocks (unconnected models solved together): the step limit acts per block
         self.dof_block = None
@@ -357,13 +359,20 @@ class _System:
         K = None
         if tangent:
             K = self.problem.reduced.matrix(kb, kh)
-            if unsym:
+            if unsym and self.contact_scatter is not None:  # into K's own pattern: one bincount
+                node, entry, w, pos = self.contact_scatter
+                Kc = np.zeros((len(resp.active), 9))
+                Kc[resp.active] = resp.K.reshape(-1, 9)
+                K.data += np.bincount(pos, weights=w * Kc[node, entry], minlength=K.nnz)
+            elif unsym:
                 K = K + self._contact_matrix(resp)
         scale = max(float(np.linalg.norm(el.force)), float(np.linalg.norm(ext)), float(np.linalg.norm(fc)))
         return _Eval(q, z, R, K, kb, kh, resp, fz, fc, el.energy, scale, unsym, np.asarray(off, float))
 
     def _contact_matrix(self, resp) -> sp.csc_matrix:
-        """``Tᵀ K_c T`` of the active contact nodes (their 3 × 3 blocks)."""
+        """``Tᵀ K_c T`` of the active contact nodes (their 3 × 3 blocks), as a sparse product (the
+        route when the contact blocks fall outside the tangent's pattern, and the tests' reference
+        of :func:`_contact_scatter`)."""
         ia = np.flatnonzero(resp.active)
         na = len(ia)
         r = 3 * np.arange(na)[:, None] + np.arange(3)
@@ -392,6 +401,37 @@ class _System:
         """``f - λF - f_c`` at the constrained dofs: the force the supports and drivers exert on the body."""
         r = ev.f_int - lam * self.F - ev.f_c
         return r[self.constrained]
+
+
+def _contact_scatter(Tc: sp.csr_matrix, reduced) -> tuple | None:
+    """Where the 3 × 3 contact blocks go in the reduced tangent: for every contribution
+    ``w K_c[node][entry]`` to ``Tᵀ K_c T``, its ``(node, entry, w, position)`` in the CSC data of
+    the reduced pattern (``Tc``: the rows of ``T_u`` of the contact nodes' dofs). ``None`` when a
+    contribution falls outside the pattern (then the tangent takes the sparse product)."""
+    Tc = sp.csr_matrix(Tc)
+    Tc.sort_indices()
+    nc = Tc.shape[0] // 3
+    node = np.repeat(np.arange(nc), 9)
+    entry = np.tile(np.arange(9), nc)
+    r = 3 * node + entry // 3  # rows of Tc of the entry's row and column dofs
+    c = 3 * node + entry % 3
+    rl = np.diff(Tc.indptr)
+    cnt = rl[r] * rl[c]
+    src = np.repeat(np.arange(len(r)), cnt)
+    local = np.arange(len(src)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+    a = Tc.indptr[r[src]] + local // rl[c[src]]
+    b = Tc.indptr[c[src]] + local % rl[c[src]]
+    row, col = Tc.indices[a], Tc.indices[b]
+    w = Tc.data[a] * Tc.data[b]
+    # position of (row, col) in the CSC pattern, whose column-major keys col·n + row are sorted
+    n = Tc.shape[1]
+    indptr, indices = np.asarray(reduced.indptr, np.int64), np.asarray(reduced.indices, np.int64)
+    keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr)) * n + indices
+    want = col.astype(np.int64) * n + row
+    pos = np.minimum(np.searchsorted(keys, want), max(len(keys) - 1, 0))
+    if len(want) and (not len(keys) or np.any(keys[pos] != want)):
+        return None
+    return node[src], entry[src], w, pos
 
 
 #: Newton damping against active-set cycles (:func:`_newton`, quasi-static solves): from this iteration on, a residual

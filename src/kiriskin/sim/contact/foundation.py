@@ -48,12 +48,17 @@ def tributary_area(model) -> np.ndarray:
     Raises when the model has no panels (give ``Contact(area=...)`` then).
     """
     from kiriskin.errors import AnalysisError
-    from kiriskin.sim.model import _polygon_area_centroid
-
     if not model.panels:
         raise AnalysisError("Contact.area is needed for a Winkler foundation on a model without panels")
     area = np.zeros(model.n_nodes)
-    for p in model.panels:
-        a = abs(_polygon_area_centroid(model.nodes[p])[0])
-        np.add.at(area, p, a / len(p))
+    sizes = np.array([len(p) for p in model.panels])
+    for k in np.unique(sizes):  # the panels of k vertices at once (the fan of _polygon_area_centroid)
+        idx = np.array([p for p, n in zip(model.panels, sizes) if n == k], np.int64)
+        P = model.nodes[idx]
+        a = P - P.mean(axis=1, keepdims=True)
+        cr = np.cross(a, np.roll(a, -1, axis=1))
+        nvec = cr.sum(axis=1)
+        unit = nvec / np.linalg.norm(nvec, axis=1, keepdims=True)
+        A = np.abs(0.5 * np.einsum("pvi,pi->p", cr, unit))
+        np.add.at(area, idx.ravel(), np.repeat(A / k, k))
     return area
