@@ -1,4 +1,4 @@
-"""Debian tools the tests need (ccx, chromium): found on the PATH, else installed with apt-get as
+"""Debian tools the tests need (ccx, chromium, pdfinfo): found on the PATH, else installed with apt-get as
 ``make test`` on a clean machine must; skipped with the reason when that cannot be done."""
 
 from __future__ import annotations
@@ -29,3 +29,16 @@ def debian_tool(exe: str, package: str) -> str:
     if not found:
         pytest.skip(f"apt-get install {package} finished but no {exe} binary is on the PATH")
     return found
+
+
+def pdf_pages(path) -> int:
+    """Pages of a PDF as poppler's ``pdfinfo`` reads it (Debian ``poppler-utils``); fails the test if
+    the file does not open as a PDF."""
+    exe = debian_tool("pdfinfo", "poppler-utils")
+    with open(path, "rb") as fh:
+        assert fh.read(5) == b"%PDF-", f"{path} does not start with a PDF header"
+    run = subprocess.run([exe, str(path)], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, f"pdfinfo cannot open {path}: {run.stderr.strip()}"
+    pages = [ln.split(":", 1)[1] for ln in run.stdout.splitlines() if ln.startswith("Pages:")]
+    assert pages, f"pdfinfo gives no page count for {path}"
+    return int(pages[0])

@@ -82,6 +82,16 @@ def test_report_page_loads_resolves_and_is_not_blank(browser, tmp_path):
         else:
             assert not urlsplit(h).scheme, f"link {h} needs a network"
             assert (out / unquote(h)).exists(), f"link {h} does not resolve"
+    # every figure links its PDF (same stem), which is a PDF that opens
+    from _debian import pdf_pages
+
+    figs = page.eval_on_selector_all("figure", "els => els.map(f => [f.querySelector('img').getAttribute('src'), "
+                                     "Array.from(f.querySelectorAll('a[href$=\".pdf\"]'))"
+                                     ".map(a => a.getAttribute('href'))])")
+    assert len(figs) == len(imgs)
+    for src, pdfs in figs:
+        assert pdfs == [str(Path(src).with_suffix(".pdf").as_posix())], (src, pdfs)
+        assert pdf_pages(out / unquote(pdfs[0])) >= 1
     text = page.inner_text("body")
     for title in ("Table 1", "Fig. 4", "Fig. 6", "Fig. 7", "Fig. 8", "Fig. 9", "Fig. 11", "Fabrication", "Errata"):
         assert title in text

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import pytest
 
@@ -82,3 +83,53 @@ def test_closed_form_error_reads_the_simulator_csv_columns(tmp_path):
     ex = design_state(catalogue.get("SN"), th).eps_x
     rows = [{"theta_rad": repr(float(t)), "eps_x": repr(float(e) + 1e-3)} for t, e in zip(th, ex)]
     assert _closed_form_error(rows, "SN") == pytest.approx(1e-3, rel=1e-9)
+
+
+def _figures(page: str) -> list[tuple[str, list[str]]]:
+    """Every ``<figure>`` of the page: its image and the PDF links of its caption."""
+    return [(re.search(r'<img src="([^"]+)"', f).group(1), re.findall(r'href="([^"]+\.pdf)"', f))
+            for f in re.findall(r"<figure>.*?</figure>", page, re.S)]
+
+
+def test_every_figure_of_the_report_links_its_pdf(tmp_path):
+    """Figures are saved through one helper, which writes a PDF beside each while the demo (or
+    build_fast) runs its steps: every figure on the page links a PDF of the same stem that opens."""
+    from _debian import pdf_pages
+
+    index = rh.build_fast(tmp_path)
+    figs = _figures(index.read_text(encoding="utf-8"))
+    assert len(figs) >= 6
+    for img, pdfs in figs:
+        assert pdfs == [str(Path(img).with_suffix(".pdf").as_posix())], (img, pdfs)
+        assert pdf_pages(tmp_path / pdfs[0]) == 1
+
+
+def test_animation_and_cut_preview_get_their_pdfs(tmp_path):
+    """The two figures not drawn by a plotting function: the folding GIF (its PDF is the farthest
+    folded frame) and the cut-layout preview (its PDF is the cut file's)."""
+    from _debian import pdf_pages
+
+    from kiriskin import catalogue
+    from kiriskin.fab import pictures
+    from kiriskin.figures import pdf_beside
+
+    gif = tmp_path / "ap_cell.gif"
+    pictures.animate(catalogue.get("AP"), gif, frames=2, dpi=20, size=1.5)
+    assert gif.is_file() and not gif.with_suffix(".pdf").exists()  # outside a report: the GIF only
+    with pdf_beside():
+        pictures.animate(catalogue.get("AP"), gif, frames=2, dpi=20, size=1.5)
+    assert pdf_pages(gif.with_suffix(".pdf")) == 1
+    rel = rh._cut_preview(tmp_path, "sn", "cell")
+    assert pdf_pages(tmp_path / Path(rel).with_suffix(".pdf")) == 1
+
+
+def test_figures_are_saved_through_one_helper():
+    """No module but :mod:`kiriskin.figures` (and the laser-PDF writer, a cut file, not a figure)
+    calls ``savefig``: a new figure cannot miss its report PDF."""
+    import kiriskin
+
+    root = Path(kiriskin.__file__).parent
+    allowed = {root / "figures.py", root / "fab" / "writers" / "pdf.py"}
+    callers = [p.relative_to(root).as_posix() for p in root.rglob("*.py")
+               if p not in allowed and ".savefig(" in p.read_text(encoding="utf-8")]
+    assert callers == []

@@ -171,9 +171,8 @@ def design_figure(design: Design, path: str | Path | None = None, *, dpi: int = 
     fig.suptitle(design.description or design.label(), fontsize=10)
     fig.tight_layout()
     if path is not None:
-        from kiriskin.fileio import atomic_path
+        from kiriskin.figures import save_figure
 
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=dpi)
+        save_figure(fig, path, dpi=dpi)
         plt.close(fig)
     return fig

@@ -562,6 +562,9 @@ def _cut_preview(out: Path, name: str, what: str) -> str:
     (out / "report").mkdir(parents=True, exist_ok=True)
     with atomic_open(out / rel, encoding="utf-8") as fh:
         fh.write(svg)
+    from kiriskin.fab import writers
+
+    writers.write(layout, out / Path(rel).with_suffix(".pdf"))  # the preview's PDF: the cut file's
     return rel
 
 
@@ -612,7 +615,10 @@ def build_fast(out_dir: str | Path, steps: tuple[str, ...] = FAST_STEPS) -> Path
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    from kiriskin.figures import pdf_beside
+
     for dotted in steps:  # each a main-job step ``module:function(out_dir) -> files``
         module_name, func_name = dotted.split(":")
-        getattr(importlib.import_module(module_name), func_name)(out)
+        with pdf_beside():  # as the demo runs its steps
+            getattr(importlib.import_module(module_name), func_name)(out)
     return write_index_html(out_dir, mechanism_verdicts=False)

@@ -81,13 +81,16 @@ def run_demo(out_dir: str | Path, steps=STEPS, *, progress: bool = False) -> lis
     ``progress``: a tqdm bar over the steps on stderr."""
     from tqdm.auto import tqdm
 
+    from kiriskin.figures import pdf_beside
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
     for name, get in tqdm(steps, desc="demo", unit=" steps", disable=not progress, leave=False):
         func = get()
         start = time.perf_counter()
-        files = func(out)
+        with pdf_beside():  # every figure of the report gets its PDF, which the report links
+            files = func(out)
         log.info("%s wrote %d files in %.1f s", name, len(files), time.perf_counter() - start)
         print(f"[demo] {name}: {len(files)} files ({time.perf_counter() - start:.1f} s)")
         written.extend(files)

@@ -92,9 +92,10 @@ def snapshot(design: Design, theta: float, what: What = "cell", *, ax=None, elev
 
 
 def save_snapshot(design: Design, theta: float, path, what: What = "cell", *, dpi: int = 120, **kw) -> Path:
+    from kiriskin.figures import save_figure
+
     fig = snapshot(design, theta, what, **kw)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=dpi)
+    save_figure(fig, path, dpi=dpi)
     return Path(path)
 
 
@@ -140,4 +141,9 @@ def animate(design: Design, path, what: What = "cell", *, frames: int = 24, fps:
     writer = PillowWriter(fps=fps) if ext == ".gif" else FFMpegWriter(fps=fps)
     with atomic_path(path) as tmp:
         anim.save(str(tmp), writer=writer, dpi=dpi, progress_callback=progress)
+    from kiriskin.figures import pdf_beside_enabled, save_figure
+
+    if pdf_beside_enabled():  # a report's PDF of an animation: its farthest-folded frame, as vectors
+        update(len(thetas) // 2 if bounce else len(thetas) - 1)
+        save_figure(fig, path.with_suffix(".pdf"))
     return path

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kiriskin.fileio import atomic_path
+from kiriskin.figures import save_figure
 
 
 @dataclass(frozen=True)
@@ -91,8 +91,7 @@ def plot_cell(c: CellComparison, out: Path) -> Path:
     a3.legend(fontsize=7)
     fig.suptitle(f"{c.design}: periodic cell, bar-and-hinge vs shell")
     f = Path(out)
-    with atomic_path(f) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    save_figure(fig, f, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return f
 

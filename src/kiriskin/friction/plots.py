@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kiriskin.fileio import atomic_path
+from kiriskin.figures import save_figure
 from kiriskin.friction.tube import TubePrediction, facing_direction
 
 
@@ -74,7 +74,6 @@ def plot_prediction(pred: TubePrediction, path: str | Path, *, dpi: int = 130) -
                 a.set_ylabel("distance from the axis (mm)", fontsize=8)
     fig.tight_layout()
     path = Path(path)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
+    save_figure(fig, path, dpi=dpi, format=None if path.suffix else "png")
     plt.close(fig)
     return path

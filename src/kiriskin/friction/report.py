@@ -113,7 +113,7 @@ def predicted_figure(out: Path, preds: dict, strip_rows: list[dict]) -> list[Pat
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from kiriskin.fileio import atomic_path
+    from kiriskin.figures import save_figure
 
     fig, axes = plt.subplots(1, len(preds), figsize=(5.2 * len(preds), 3.4), squeeze=False)
     for ax, (name, (pred, s)) in zip(axes[0], preds.items()):
@@ -127,8 +127,7 @@ def predicted_figure(out: Path, preds: dict, strip_rows: list[dict]) -> list[Pat
         ax.legend(fontsize=7)
     fig.tight_layout()
     png = out / "predicted_friction.png"
-    with atomic_path(png) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
+    save_figure(fig, png, dpi=120)
     plt.close(fig)
     records = [{"set": name, "anisotropy": s["anisotropy"], "model": "5 x 4 tube"} for name, (_, s) in preds.items()]
     records += [{"set": r["design"], "anisotropy": r["anisotropy"], "model": "periodic strip"}

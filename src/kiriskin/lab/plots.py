@@ -12,7 +12,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from kiriskin.fileio import atomic_path
+from kiriskin.figures import save_figure
 
 _COLORS = ("#1b6ca8", "#d1495b", "#2e8b57", "#edae49", "#7a4ea3", "#00798c")
 _H_COLORS = ("#1b6ca8", "#d1495b", "#2e8b57", "#edae49")
@@ -38,8 +38,7 @@ def _title(fig, text: str, synthetic: bool) -> None:
 
 def _save(fig, path: str | Path, dpi: int = 130) -> Path:
     p = Path(path)
-    with atomic_path(p) as tmp:
-        fig.savefig(tmp, format=p.suffix.lstrip(".") or "png", dpi=dpi)
+    save_figure(fig, p, dpi=dpi, format=None if p.suffix else "png")
     return p
 
 

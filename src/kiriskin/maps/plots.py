@@ -250,15 +250,8 @@ def _plot_samples(ds, quantities, markers, ncols, title, path, diverging, panel_
 
 
 def save_figure(fig, path: str | Path | Sequence[str | Path], dpi: int = 150) -> list[Path]:
-    """Save atomically to one or more files (format from each suffix: ``.png``, ``.pdf``)."""
-    from kiriskin.fileio import atomic_path
+    """Save atomically to one or more files (format from each suffix: ``.png``, ``.pdf``, ``.svg``;
+    :func:`kiriskin.figures.save_figure`)."""
+    from kiriskin.figures import save_figure as save
 
-    paths = [path] if isinstance(path, (str, Path)) else list(path)
-    out = []
-    for p in map(Path, paths):
-        if p.suffix.lower() not in (".png", ".pdf", ".svg"):
-            raise KiriskinError(f"figure path must satisfy 'ends in .png, .pdf or .svg', got {str(p)!r}")
-        with atomic_path(p) as tmp:
-            fig.savefig(tmp, dpi=dpi, format=p.suffix.lower()[1:])
-        out.append(p)
-    return out
+    return save(fig, path, dpi=dpi)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kiriskin.fileio import atomic_path
+from kiriskin.figures import save_figure
 from kiriskin.mechanism.batch import CODES, classify_arrays
 
 COLOURS = {"none": "#ffffff", "infinitesimal": "#f4a6b7", "finite": "#8b0000", "undetermined": "#9e9e9e",
@@ -76,7 +76,6 @@ def draw(nm: NestedMap, path: str | Path) -> Path:
     ax.legend(handles=[Patch(facecolor=COLOURS[c], edgecolor="k", label=c) for c in CODES],
               loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130)
+    save_figure(fig, path, dpi=130)
     plt.close(fig)
     return Path(path)

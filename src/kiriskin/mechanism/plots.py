@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kiriskin.fileio import atomic_path
+from kiriskin.figures import save_figure
 
 
 def draw_modes(la, path: str | Path, *, mode: int = 0, stress: int = 0, title: str = "") -> Path:
@@ -59,8 +59,7 @@ def draw_modes(la, path: str | Path, *, mode: int = 0, stress: int = 0, title: s
         ax.set_title("no self-stress", fontsize=9)
     fig.suptitle(title or fw.name, fontsize=10)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return Path(path)
 
@@ -82,7 +81,6 @@ def draw_path_vs_closed_form(theta, eps_path, eps_closed, path: str | Path, titl
     ax.set_title(f"{title}  max |difference| = {err:.1e}", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return Path(path)

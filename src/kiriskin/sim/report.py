@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from kiriskin.fileio import atomic_open, atomic_path
+from kiriskin.figures import save_figure
 from kiriskin.sim.analysis import Result, closed_form
 
 log = logging.getLogger(__name__)
@@ -215,8 +216,7 @@ def plot_cell(results: dict[str, Result], out: Path) -> list[Path]:
     ax.legend()
     ax.set_title("periodic cells: stress-strain")
     f = out / "sim_cells_stress_strain.png"
-    with atomic_path(f) as tmp:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    save_figure(fig, f, dpi=120, bbox_inches="tight")
     plt.close(fig)
     files.append(f)
     n = len(results)
@@ -246,8 +246,7 @@ def plot_cell(results: dict[str, Result], out: Path) -> list[Path]:
             axes[0, 0].legend(fontsize=7)
             a.legend(fontsize=7)
     f = out / "sim_cells_kinematics.png"
-    with atomic_path(f) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    save_figure(fig, f, dpi=110, bbox_inches="tight")
     plt.close(fig)
     files.append(f)
     return files
@@ -277,8 +276,7 @@ def plot_tube(results: dict[str, Result], out: Path, *, zoom: float = 1.0) -> li
     b.set_ylabel("radial displacement at mid-section (mm)")
     a.legend(fontsize=8)
     f = out / "sim_tube_force_displacement.png"
-    with atomic_path(f) as tmp:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    save_figure(fig, f, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return [f]
 
