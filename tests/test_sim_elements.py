@@ -282,3 +282,23 @@ def test_dihedral_hessian_by_blocks_equals_the_chain_rule():
     ref = D._hessian_chain_rule(x)
     scale = np.max(np.abs(ref), axis=(1, 2))
     assert np.max(np.max(np.abs(H - ref), axis=(1, 2)) / scale) <= HESSIAN_ROUNDOFF
+
+
+def test_polygon_area_centroid_is_the_fan_formula():
+    """Area, centroid and normal of a polygon (cross products written out) equal the fan formula
+    with ``np.cross``/``np.roll``, bit for bit, and a unit square's values."""
+    from kiriskin.sim.model import _polygon_area_centroid
+
+    rng = np.random.default_rng(5)
+    for k in (3, 4, 5, 8):
+        P = rng.standard_normal((k, 3))
+        c0 = P.mean(axis=0)
+        a, b = P - c0, np.roll(P, -1, axis=0) - c0
+        cr = np.cross(a, b)
+        unit = cr.sum(axis=0) / np.linalg.norm(cr.sum(axis=0))
+        tri = 0.5 * cr @ unit
+        area, cent, nrm = _polygon_area_centroid(P)
+        assert area == float(tri.sum()) and np.array_equal(nrm, unit)
+        assert np.array_equal(cent, c0 + (tri[:, None] * (a + b) / 3.0).sum(axis=0) / tri.sum())
+    area, cent, nrm = _polygon_area_centroid(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]]))
+    assert area == pytest.approx(1.0) and np.allclose(cent, [0.5, 0.5, 0]) and np.allclose(nrm, [0, 0, 1])

@@ -146,8 +146,11 @@ def _polygon_area_centroid(P: np.ndarray) -> tuple[float, np.ndarray, np.ndarray
     """Area, area centroid and unit normal of a planar polygon in 3D (fan from the vertex mean)."""
     c0 = P.mean(axis=0)
     a = P - c0
-    b = np.roll(P, -1, axis=0) - c0
-    cr = np.cross(a, b)
+    b = np.concatenate([P[1:], P[:1]]) - c0  # np.roll(P, -1, axis=0), without its overhead
+    cr = np.empty_like(a)  # np.cross(a, b), component by component (the same operations)
+    cr[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    cr[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    cr[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     nvec = cr.sum(axis=0)
     unit = nvec / np.linalg.norm(nvec)
     tri_area = 0.5 * cr @ unit  # signed, so non-convex polygons are handled too
