@@ -10,7 +10,10 @@
 
 The load average before and after is printed (the machine may be shared: run it more than once).
 ``--design`` picks the tube's design (default AP), ``--designs N`` the strip batch size,
-``--skip-tube`` runs the strip only (then there is no baseline ratio).
+``--skip-tube`` runs the strip only (then there is no baseline ratio). ``--against REV`` times the
+strip of the code at git revision ``REV`` too, in the same run (``git archive`` into a temporary
+folder; each code in its own subprocesses, alternately, ``--repeats`` times): designs/s and CPU
+time of both, 1 worker and ``--workers`` processes.
 """
 
 from __future__ import annotations
@@ -47,14 +50,76 @@ def _strip_chunk(designs):
     return predict_strip(designs).anisotropy
 
 
+_RATE = """
+import sys, time, os
+sys.path.insert(0, {bench!r})
+from concurrent.futures import ProcessPoolExecutor
+from bench_friction import _random_designs, _strip_chunk
+from kiriskin.friction.strip import predict_strip
+designs = _random_designs({n})
+predict_strip(designs[:2])
+t, c = time.perf_counter(), time.process_time()
+if {workers} == 1:
+    predict_strip(designs)
+else:
+    with ProcessPoolExecutor({workers}) as ex:
+        list(ex.map(_strip_chunk, [designs[i::{workers}] for i in range({workers})]))
+print(time.perf_counter() - t, time.process_time() - c)
+"""
+
+
+def _rate(src: str, n: int, workers: int) -> tuple[float, float]:
+    """Wall and (parent) CPU seconds of the strip over ``n`` designs with the package in ``src``."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = dict(os.environ, PYTHONPATH=src, OMP_NUM_THREADS="1")
+    code = _RATE.format(bench=str(Path(__file__).resolve().parent), n=n, workers=workers)
+    out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True)
+    wall, cpu = map(float, out.stdout.split()[-2:])
+    return wall, cpu
+
+
+def _against(rev: str, n: int, workers: int, repeats: int) -> None:
+    """The strip's designs/s of the code at ``rev`` and of this checkout, alternately, same run."""
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    with tempfile.TemporaryDirectory() as tmp:
+        arch = subprocess.run(["git", "-C", str(root), "archive", rev, "src"], check=True, capture_output=True)
+        subprocess.run(["tar", "-x", "-C", tmp], input=arch.stdout, check=True)
+        codes = {rev: str(Path(tmp) / "src"), "this checkout": str(root / "src")}
+        for w in sorted({1, workers}):
+            runs = {k: [] for k in codes}
+            for _ in range(repeats):
+                for k, src in codes.items():
+                    runs[k].append(_rate(src, n, w))
+            for k, r in runs.items():
+                wall = np.median([a for a, _ in r])
+                who = "1 worker" if w == 1 else f"{w} processes"
+                line = f"strip, {k}, {who}: {n / wall:.1f} designs/s (median wall of {repeats})"
+                if w == 1:
+                    line += f", CPU {n / np.median([b for _, b in r]):.1f} designs/s"
+                print(line, flush=True)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--design", default="AP")
     ap.add_argument("--designs", type=int, default=128)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--skip-tube", action="store_true")
+    ap.add_argument("--against", metavar="REV", help="also time the strip of the code at this git revision")
+    ap.add_argument("--repeats", type=int, default=2)
     args = ap.parse_args(argv)
     print(f"load average before: {os.getloadavg()}")
+    if args.against:
+        _against(args.against, args.designs, args.workers, args.repeats)
+        print(f"load average after: {os.getloadavg()}")
+        return 0
     tube_total = None
     if not args.skip_tube:
         from kiriskin.friction.params import DragSetup

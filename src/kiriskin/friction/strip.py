@@ -20,7 +20,10 @@ and dragged up (+x) and back down. What the strip keeps and what it leaves out:
 
 Every design of a batch is one block of a single block-diagonal model (all designs share the
 cell's topology), so a batch is one Newton solve per increment, not one per design; the designs
-all sit over the same patch of foam, so they are compared on the same roughness.
+all sit over the same patch of foam, so they are compared on the same roughness. Each block is
+damped on its own residual, and the few designs still far from converged after
+:data:`STRIP_DROP_AFTER` iterations are dropped from the batch (which then finishes without
+them) and solved in a batch of their own, so that one slow design does not hold up 31.
 """
 
 from __future__ import annotations
