@@ -774,6 +774,8 @@ def _predict(sy, cur: _Cursor, dlam, dzp, doff) -> np.ndarray:
     ev = sy.evaluate(cur.q, cur.lam, cur.zp, cur.off, cur.state, stick=True) if sy.setup is not None else cur.ev
     dz_u = (dlam * sy.g + dzp)[: sy.nu]
     rhs = sy.T.T @ (dlam * sy.F) - sy.Tu.T @ sy.k_times(ev, dz_u, doff)
+    if not np.any(rhs):  # nothing loaded, moved or touching (a surface that has yet to reach the body)
+        return cur.q.copy()
     return cur.q + sy.live(sy.limit(sy.factor(ev).solve(rhs), ev))
 
 
