@@ -10,6 +10,8 @@ from kiriskin.sim.laws import bend_superlinear, fold_enhanced_linear, linear, og
 from kiriskin.sim.model import Model
 
 RTOL = 1e-6
+#: Two exact formulas of the dihedral Hessian agree to this fraction of its largest entry (round-off).
+HESSIAN_ROUNDOFF = 1e-12
 
 
 def _fd_check(energy, force, tangent, x0, h):
@@ -267,3 +269,36 @@ def test_dihedral_in_blocks_equals_one_piece():
         np.testing.assert_array_equal(a, b)
     t, g, h = D.dihedral(x, hessian=False)
     assert h is None and np.array_equal(g, whole[1])
+
+
+def test_dihedral_hessian_by_blocks_equals_the_chain_rule():
+    """The Hessian assembled node block by node block equals the chain rule through the 3 × 12
+    Jacobians (the first implementation), to round-off, on random, near-flat and folded hinges."""
+    from kiriskin.sim import dihedral as D
+
+    rng = np.random.default_rng(11)
+    x = np.concatenate([rng.standard_normal((300, 4, 3)), np.stack(_hinge_configs())])
+    H = D._dihedral(x, True)[2]
+    ref = D._hessian_chain_rule(x)
+    scale = np.max(np.abs(ref), axis=(1, 2))
+    assert np.max(np.max(np.abs(H - ref), axis=(1, 2)) / scale) <= HESSIAN_ROUNDOFF
+
+
+def test_polygon_area_centroid_is_the_fan_formula():
+    """Area, centroid and normal of a polygon (cross products written out) equal the fan formula
+    with ``np.cross``/``np.roll``, bit for bit, and a unit square's values."""
+    from kiriskin.sim.model import _polygon_area_centroid
+
+    rng = np.random.default_rng(5)
+    for k in (3, 4, 5, 8):
+        P = rng.standard_normal((k, 3))
+        c0 = P.mean(axis=0)
+        a, b = P - c0, np.roll(P, -1, axis=0) - c0
+        cr = np.cross(a, b)
+        unit = cr.sum(axis=0) / np.linalg.norm(cr.sum(axis=0))
+        tri = 0.5 * cr @ unit
+        area, cent, nrm = _polygon_area_centroid(P)
+        assert area == float(tri.sum()) and np.array_equal(nrm, unit)
+        assert np.array_equal(cent, c0 + (tri[:, None] * (a + b) / 3.0).sum(axis=0) / tri.sum())
+    area, cent, nrm = _polygon_area_centroid(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]]))
+    assert area == pytest.approx(1.0) and np.allclose(cent, [0.5, 0.5, 0]) and np.allclose(nrm, [0, 0, 1])

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kiriskin.fileio import atomic_path
+from kiriskin.figures import save_figure
 from kiriskin.mechanism.batch import CODES, classify_arrays
 from kiriskin.mechanism.kirigami import Boundary
 
@@ -175,8 +175,7 @@ def draw(nm: NestedMap, path: str | Path, *, markers: bool = False) -> Path:
                  f"{_BOUNDARY_TITLE.get(nm.boundary, nm.boundary)}\n{ax.get_title()}", fontsize=9)
     _legend(ax, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130, bbox_inches="tight")
+    save_figure(fig, path, dpi=130, bbox_inches="tight")
     plt.close(fig)
     return Path(path)
 
@@ -213,7 +212,6 @@ def draw_side_by_side(maps: "list[NestedMap] | tuple[NestedMap, ...]", path: str
                  + " vs ".join(m.boundary for m in maps), fontsize=10)
     _legend(fig, loc="center right")
     fig.tight_layout(rect=(0, 0, 1 - 1.5 / (6.2 * len(maps) + 1.6), 1))
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    save_figure(fig, path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return Path(path)

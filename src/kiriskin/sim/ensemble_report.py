@@ -122,8 +122,8 @@ def plot_histograms(results: Sequence[tuple[EnsembleSpec, tuple[EnsembleRun, ...
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     fig.tight_layout()
     if path is not None:
-        fmt = Path(path).suffix.lstrip(".") or "png"
-        with atomic_open(path, "wb") as f:
-            fig.savefig(f, format=fmt, dpi=150)
+        from kiriskin.figures import save_figure
+
+        save_figure(fig, path, dpi=150)
         plt.close(fig)
     return fig
