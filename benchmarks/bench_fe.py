@@ -1,11 +1,16 @@
-"""Benchmark: the periodic shell cell in CalculiX at the default mesh, against the bar-and-hinge cell.
+"""Benchmark: CalculiX shell models against the bar-and-hinge model of the same design, same run.
 
-Runs SN (crease strips, default 2 mm mesh, 20 increments) and the bar-and-hinge
-``run_cell`` of the same design in one process and prints wall times, mesh size (nodes,
-elements) and the ratio. Needs ``ccx`` (``apt-get install -y calculix-ccx``). Target: the cell
-under 5 minutes on a 2-core machine. The tube is not built yet (see docs/fe.md).
+Periodic cell (default): SN with crease strips at the default 2 mm mesh, 20 increments, and
+the bar-and-hinge ``run_cell`` of the same design (target: the shell cell under 5 minutes on
+a 2-core machine). ``--tube N M``: the N x M tube with panels pulled between its caps by
+``--displacement`` mm, and ``run_tube`` of the same design to the displacement the shell
+tube reached (target for 5 x 4: under 30 minutes). ``--timeout`` stops a ccx run that
+takes longer (what converged is kept and reported). Needs ``ccx``
+(``apt-get install -y calculix-ccx``). Prints mesh sizes, node and element counts, both wall
+times and their ratio.
 
-    python benchmarks/bench_fe.py [DESIGN] [--mesh SIZE] [--ideal-folds]
+    python benchmarks/bench_fe.py [DESIGN] [--mesh SIZE] [--crease WIDTH] [--ideal-folds]
+                                  [--tube N M] [--displacement MM] [--timeout S]
 """
 
 from __future__ import annotations
@@ -20,29 +25,51 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 def main(argv=None) -> int:
     from kiriskin import catalogue
     from kiriskin.fe.analysis import run_cell as fe_cell
-    from kiriskin.fe.cell import MESH_SIZE
-    from kiriskin.sim.analysis import run_cell
+    from kiriskin.fe.cell import CREASE_WIDTH, MESH_SIZE
+    from kiriskin.fe.layout_run import run_layout
+    from kiriskin.sim.analysis import run_cell, run_tube
 
     p = argparse.ArgumentParser()
     p.add_argument("design", nargs="?", default="SN")
     p.add_argument("--mesh", type=float, default=MESH_SIZE)
+    p.add_argument("--crease", type=float, default=CREASE_WIDTH)
     p.add_argument("--increments", type=int, default=20)
     p.add_argument("--ideal-folds", action="store_true")
+    p.add_argument("--tube", nargs=2, type=int, default=None, metavar=("N", "M"))
+    p.add_argument("--displacement", type=float, default=20.0)
+    p.add_argument("--timeout", type=float, default=None, help="seconds before a ccx run is stopped")
     a = p.parse_args(argv)
     d = catalogue.get(a.design)
+    opts = dict(mesh_size=a.mesh, crease_width=a.crease, ideal_folds=a.ideal_folds)
+    folds = "ideal folds" if a.ideal_folds else f"crease strips {a.crease} mm"
     t0 = time.perf_counter()
-    bar = run_cell(d, n_increments=a.increments)
-    t_bar = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    shell = fe_cell(d, n_increments=a.increments, mesh_size=a.mesh, ideal_folds=a.ideal_folds)
+    if a.tube:
+        n, m = a.tube
+        shell = run_layout(d, "tube", n, m, displacement=a.displacement, n_increments=a.increments,
+                           procedure="static", timeout=a.timeout, **opts)
+    else:
+        shell = fe_cell(d, n_increments=a.increments, procedure="static", timeout=a.timeout, **opts)
     t_fe = time.perf_counter() - t0
-    m = shell.cell.model
-    print(f"{a.design} cell, {'ideal folds' if a.ideal_folds else 'crease strips'}, mesh {a.mesh} mm: "
-          f"{m.n_nodes} nodes, {len(m.elements)} S6 elements, {len(m.equations)} equations")
-    print(f"  shell (CalculiX): {t_fe:.1f} s, {len(shell.obs.step)} increments, {shell.message}; "
-          f"eps_x {shell.obs.eps_x[-1]:.4g}, eps_y {shell.obs.eps_y[-1]:.4g}")
-    print(f"  bar-and-hinge   : {t_bar:.2f} s, {bar.path.n} increments; "
-          f"eps_x {bar.obs.eps_x[-1]:.4g}, eps_y {bar.obs.eps_y[-1]:.4g}")
+    t0 = time.perf_counter()
+    if a.tube:
+        reach = float(shell.obs.displacement[-1])
+        bar = run_tube(d, n_axial=n, n_circ=m, displacement=reach, n_increments=a.increments)
+    else:
+        reach = float(shell.obs.eps_x[-1])
+        bar = run_cell(d, n_increments=a.increments, eps_end=reach)
+    t_bar = time.perf_counter() - t0
+    mdl = shell.cell.model
+    what = f"{n} x {m} tube" if a.tube else "cell"
+    print(f"{a.design} {what}, {folds}, mesh {a.mesh} mm: {mdl.n_nodes} nodes, {len(mdl.elements)} S6 elements, "
+          f"{len(mdl.equations)} equations")
+    o = shell.obs
+    reached = f"displacement {o.displacement[-1]:.4g} mm, force {o.force[-1]:.4g} N" if a.tube else \
+        f"eps_x {o.eps_x[-1]:.4g}, eps_y {o.eps_y[-1]:.4g}"
+    print(f"  shell (CalculiX): {t_fe:.1f} s, {len(o.step)} increments, {shell.message}; {reached}")
+    b = bar.obs
+    reached = f"displacement {b.displacement[-1]:.4g} mm, force {b.force[-1]:.4g} N" if a.tube else \
+        f"eps_x {b.eps_x[-1]:.4g}, eps_y {b.eps_y[-1]:.4g}"
+    print(f"  bar-and-hinge   : {t_bar:.2f} s, {bar.path.n} increments (to what the shell reached); {reached}")
     print(f"  ratio shell / bar-and-hinge: {t_fe / t_bar:.0f}x (same run)")
     return 0
 

@@ -9,11 +9,24 @@ from kiriskin.cli import main
 from kiriskin.sim.report import CELL_COLUMNS
 
 
-def test_fe_refuses_what_is_not_built_with_one_clear_line(capsys):
-    assert main(["fe", "SN", "--tube"]) == 2
+def test_fe_refuses_cell_options_for_a_tube_with_one_clear_line(capsys):
+    assert main(["fe", "SN", "--tube", "--buckle"]) == 2
     err = capsys.readouterr().err
-    assert "only --cell" in err and "Traceback" not in err
-    assert main(["compare", "SN", "--tube"]) == 2
+    assert "--buckle" in err and "cells only" in err and "Traceback" not in err
+    assert main(["fe", "SN", "--tube", "--tube-cells", "2", "1"]) == 2
+    assert "m >= 2" in capsys.readouterr().err
+
+
+def test_fe_tube_writes_csv_and_json(ccx, tmp_path, capsys):
+    out_csv = tmp_path / "tube.csv"
+    rc = main(["fe", "SN", "--tube", "--tube-cells", "1", "2", "--mesh", "8", "--crease", "1.6", "--displacement",
+               "0.02", "--increments", "1", "--procedure", "static", "--csv", str(out_csv), "--json"])
+    assert rc == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["layout"] == "tube" and s["cells"] == [1, 2] and s["completed"]
+    assert s["displacement_mm"] == pytest.approx(0.02, rel=1e-6) and s["force_N"] > 0
+    rows = list(csv.reader(out_csv.open()))
+    assert tuple(rows[0][: len(CELL_COLUMNS)]) == CELL_COLUMNS and len(rows) - 1 == s["increments"]
 
 
 @pytest.mark.slow

@@ -1,4 +1,4 @@
-"""``kiriskin compare DESIGN --cell``: bar-and-hinge vs shell finite elements on one figure."""
+"""``kiriskin compare DESIGN --cell|--tube``: bar-and-hinge vs shell finite elements on one figure."""
 
 from __future__ import annotations
 
@@ -8,7 +8,14 @@ def register(sub) -> None:
     p.add_argument("design", help="catalogue name (SN, SP, AN, AP, ...) or design file")
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--cell", action="store_true", help="periodic unit cell pulled along x")
-    g.add_argument("--tube", action="store_true", help="tube (not built yet)")
+    g.add_argument("--tube", action="store_true",
+                   help="tube with panels between rigid caps: force-displacement and mid-section radius")
+    p.add_argument("--tube-cells", nargs=2, type=int, default=(5, 4), metavar=("N", "M"),
+                   help="tube cells along the axis and around (default 5 4)")
+    p.add_argument("--displacement", type=float, default=20.0, metavar="MM",
+                   help="tube: cap displacement the shell model is asked for (default 20)")
+    p.add_argument("--timeout", type=float, default=None, metavar="S",
+                   help="stop the shell run after S seconds and compare up to where it got")
     p.add_argument("--mesh", type=float, default=None, metavar="SIZE_MM", help="shell element size (mm)")
     p.add_argument("--crease", type=float, default=None, metavar="WIDTH_MM", help="crease strip width (mm)")
     p.add_argument("--ideal-folds", action="store_true", help="shell folds as perfect hinges")
@@ -25,15 +32,14 @@ def run(args) -> int:
     from pathlib import Path
 
     from kiriskin import designio
-    from kiriskin.errors import AnalysisError
     from kiriskin.fe.cell import CREASE_WIDTH, MESH_SIZE
     from kiriskin.fe.compare import compare_cell, plot_cell, table_rows
     from kiriskin.fileio import atomic_open
 
-    if not args.cell:
-        raise AnalysisError("kiriskin compare: only --cell is built so far (tubes: see docs/fe.md)")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.tube:
+        return _tube(args, out)
     rows = []
     for d in designio.load(args.design):
         keep = None if args.keep is None else Path(args.keep) / d.label()
@@ -45,5 +51,31 @@ def run(args) -> int:
         print(f"{d.label()}: figure {fig}; " + ", ".join(f"{k} {v:.4g}" for k, v in rows[-1].items()
                                                          if k != "design"))
     with atomic_open(out / "compare_cells.json", "w", encoding="utf-8") as f:
+        json.dump(rows, f, indent=2)
+    return 0
+
+
+def _tube(args, out) -> int:
+    import json
+    from pathlib import Path
+
+    from kiriskin import designio
+    from kiriskin.fe.cell import CREASE_WIDTH, MESH_SIZE
+    from kiriskin.fe.compare import compare_tube, plot_tube, tube_rows
+    from kiriskin.fileio import atomic_open
+
+    rows = []
+    n, m = args.tube_cells
+    for d in designio.load(args.design):
+        keep = None if args.keep is None else Path(args.keep) / d.label()
+        c = compare_tube(d, n_axial=n, n_circ=m, displacement=args.displacement, n_increments=args.increments,
+                         ridge_ratio=args.ridge_ratio, folder=keep, mesh_size=args.mesh or MESH_SIZE,
+                         ideal_folds=args.ideal_folds, crease_width=args.crease or CREASE_WIDTH,
+                         procedure="static", timeout=args.timeout)
+        fig = plot_tube(c, out / f"compare_{d.label()}_tube.png")
+        rows += tube_rows(c)
+        print(f"{d.label()}: figure {fig}; " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                                                         for k, v in rows[-1].items() if k != "design"))
+    with atomic_open(out / "compare_tubes.json", "w", encoding="utf-8") as f:
         json.dump(rows, f, indent=2)
     return 0

@@ -1,15 +1,20 @@
-"""``kiriskin fe DESIGN --cell``: shell finite elements of the periodic cell in CalculiX."""
+"""``kiriskin fe DESIGN --cell|--sheet N M|--tube``: shell finite elements in CalculiX."""
 
 from __future__ import annotations
 
 
 def register(sub) -> None:
-    p = sub.add_parser("fe", help="shell finite elements in CalculiX (ccx): the periodic cell stretched along x")
+    p = sub.add_parser("fe", help="shell finite elements in CalculiX (ccx): a periodic cell, sheet or tube stretched along x")
     p.add_argument("design", help="catalogue name (SN, SP, AN, AP, ...) or design file")
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--cell", action="store_true", help="periodic unit cell pulled along x")
-    g.add_argument("--sheet", nargs=2, type=int, metavar=("N", "M"), help="finite sheet (not built yet)")
-    g.add_argument("--tube", action="store_true", help="5 x 4 tube (not built yet)")
+    g.add_argument("--sheet", nargs=2, type=int, metavar=("N", "M"),
+                   help="N x M sheet with free edges, pulled at its end pivots")
+    g.add_argument("--tube", action="store_true", help="tube (5 x 4 cells, see --tube-cells) pulled between rigid caps")
+    p.add_argument("--tube-cells", nargs=2, type=int, default=(5, 4), metavar=("N", "M"),
+                   help="cells along the tube's axis and around it (default 5 4)")
+    p.add_argument("--displacement", type=float, default=None, metavar="MM",
+                   help="sheet/tube: pull of the right grip in mm (default: tube 20, sheet --strain's)")
     p.add_argument("--no-panels", action="store_true", help="no stiffening panels (panels as thin as the substrate)")
     p.add_argument("--mesh", type=float, default=None, metavar="SIZE_MM", help="element size in mm (default 2)")
     p.add_argument("--crease", type=float, default=None, metavar="WIDTH_MM",
@@ -39,23 +44,24 @@ def run(args) -> int:
     import json
 
     from kiriskin import designio
-    from kiriskin.errors import AnalysisError
     from kiriskin.fe.analysis import run_cell
     from kiriskin.fe.cell import CREASE_MODULUS_RATIO, CREASE_WIDTH, MESH_SIZE
     from kiriskin.sim.calibration import PETG_NO_PANELS, PETG_PANELS
 
-    if not args.cell:
-        raise AnalysisError("kiriskin fe: only --cell is built so far (sheets and tubes: see docs/fe.md)")
     designs = designio.load(args.design)
     preset = PETG_NO_PANELS if args.no_panels else PETG_PANELS
     out = []
     for d in designs:
-        r = run_cell(d, eps_end=args.strain, n_increments=args.increments, procedure=args.procedure,
-                     buckle=args.buckle, imperfection=args.imperfection, folder=args.keep, threads=args.threads,
-                     planar=args.planar,
-                     preset=preset, mesh_size=args.mesh or MESH_SIZE,
-                     crease_width=args.crease or CREASE_WIDTH,
+        shell = dict(preset=preset, mesh_size=args.mesh or MESH_SIZE, crease_width=args.crease or CREASE_WIDTH,
                      crease_modulus_ratio=args.crease_modulus or CREASE_MODULUS_RATIO, ideal_folds=args.ideal_folds)
+        if args.cell:
+            r = run_cell(d, eps_end=args.strain, n_increments=args.increments, procedure=args.procedure,
+                         buckle=args.buckle, imperfection=args.imperfection, folder=args.keep, threads=args.threads,
+                         planar=args.planar, **shell)
+            layout = "cell"
+        else:
+            r = _run_layout(d, args, shell)
+            layout = "tube" if args.tube else "sheet"
         suffix = "" if len(designs) == 1 else f"_{d.label()}"
         if args.csv:
             from kiriskin.fe.report import write_csv
@@ -66,14 +72,17 @@ def run(args) -> int:
 
             from kiriskin.fe.vtk import write_series
 
-            write_series(Path(args.vtk), f"{d.label()}_fe_cell", r)
+            write_series(Path(args.vtk), f"{d.label()}_fe_{layout}", r)
         o = r.obs
         summary = {"design": d.label(), "increments": int(len(o.step)), "completed": r.completed,
                    "procedure": r.procedure, "message": r.message, "nodes": int(r.cell.model.n_nodes),
                    "elements": int(len(r.cell.model.elements)), "eps_x": float(o.eps_x[-1]),
                    "eps_y": float(o.eps_y[-1]), "theta": float(o.theta[-1]), "force_N": float(o.force[-1]),
                    "stress_MPa": float(o.stress[-1]), "h": [float(v) for v in o.h[-1]],
-                   "buckling_factors": [float(v) for v in r.buckling_factors]}
+                   "buckling_factors": [float(v) for v in getattr(r, "buckling_factors", ())], "layout": layout}
+        if layout != "cell":
+            summary.update(displacement_mm=float(o.displacement[-1]), radial_mm=float(o.radial[-1]),
+                           cells=[r.cell.n, r.cell.m])
         out.append(summary)
         if not args.json:
             status = "completed" if r.completed else f"stopped early: {r.message}"
@@ -83,6 +92,20 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(out if len(out) > 1 else out[0], indent=2))
     return 0
+
+
+def _run_layout(d, args, shell):
+    from kiriskin.errors import bad_value
+    from kiriskin.fe.layout_run import run_layout
+
+    if args.buckle:
+        raise bad_value("--buckle", "absent for --sheet and --tube (cells only)", True)
+    if args.planar and args.tube:
+        raise bad_value("--planar", "absent for --tube (cells and sheets only)", True)
+    n, m = args.sheet if args.sheet else args.tube_cells
+    return run_layout(d, "sheet" if args.sheet else "tube", n, m, displacement=args.displacement,
+                      eps_end=args.strain, n_increments=args.increments, procedure=args.procedure, folder=args.keep,
+                      threads=args.threads, imperfection=args.imperfection, planar=args.planar, **shell)
 
 
 def _suffixed(path: str, suffix: str):

@@ -191,7 +191,8 @@ def _stretch_deck(cell: FECell, u_end: float, *, procedure: str, n_increments: i
 def run_cell(design, *, eps_end: float | None = None, theta_end: float | None = None, n_increments: int = 20,
              procedure: Literal["static", "dynamic", "auto"] = "auto", buckle: bool = False,
              imperfection: float = 0.02, folder: str | Path | None = None, threads: int = 1,
-             progress: bool | None = None, planar: bool = False, **cell_options) -> FEResult:
+             progress: bool | None = None, planar: bool = False, timeout: float | None = None,
+             **cell_options) -> FEResult:
     """Stretch the periodic shell cell of ``design`` along x to ``eps_end``.
 
     ``eps_end`` defaults to the closed-form εx at ``theta_end`` (default 0.95 θ*), as
@@ -201,7 +202,7 @@ def run_cell(design, *, eps_end: float | None = None, theta_end: float | None = 
     kinematic mode), as the bar-and-hinge model's ``seed="mechanism"``. ``planar`` holds the
     panels' stiffened regions at z = 0 (as :func:`kiriskin.sim.analysis.run_cell`). ``cell_options``
     go to :func:`kiriskin.fe.cell.build_cell`. ``folder`` keeps the decks and results
-    (default: a temporary folder, removed).
+    (default: a temporary folder, removed). ``timeout`` (s) stops a ccx run (what converged is kept).
     """
     from kiriskin.sim.analysis import closed_form, default_theta_end
 
@@ -247,7 +248,7 @@ def run_cell(design, *, eps_end: float | None = None, theta_end: float | None = 
             job = f"stretch_{proc}"
             try:
                 run(_stretch_deck(cell, u_end, procedure=proc, n_increments=n_increments, planar=planar), folder,
-                    job=job, threads=threads, progress=progress)
+                    job=job, threads=threads, progress=progress, timeout=timeout)
                 failed = None
                 break
             except CalculixError as exc:

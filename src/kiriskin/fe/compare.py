@@ -106,3 +106,85 @@ def table_rows(c: CellComparison) -> list[dict]:
     if "closed_eps_y" in c.diff:
         row["d_eps_y_closed"] = float(np.nanmax(np.abs(c.diff["eps_y"][1] - c.diff["closed_eps_y"])))
     return [row]
+
+
+@dataclass(frozen=True)
+class TubeComparison:
+    design: str
+    bar: object  # kiriskin.sim.analysis.Result of run_tube
+    shell: object  # kiriskin.fe.layout_run.LayoutResult
+    displacement: np.ndarray  # common cap displacements (mm)
+    diff: dict  # name -> (bar, shell) arrays at ``displacement``
+
+
+def compare_tube(design, *, n_axial: int = 5, n_circ: int = 4, displacement: float = 20.0, n_increments: int = 20,
+                 ridge_ratio: float = 1.0, folder=None, preset=None, **fe_options) -> TubeComparison:
+    """Run the shell tube (:func:`kiriskin.fe.layout_run.run_layout`) and the bar-and-hinge tube
+    (:func:`kiriskin.sim.analysis.run_tube`, hinged ends) of the same design, the latter to the cap
+    displacement the shell model reached."""
+    from kiriskin.fe.layout_run import run_layout
+    from kiriskin.sim.analysis import run_tube
+    from kiriskin.sim.calibration import PETG_PANELS
+
+    preset = PETG_PANELS if preset is None else preset
+    shell = run_layout(design, "tube", n_axial, n_circ, displacement=displacement, n_increments=n_increments,
+                       folder=folder, preset=preset, **fe_options)
+    reach = float(shell.obs.displacement[-1])
+    if not reach > 0:
+        from kiriskin.fe.runner import CalculixError
+
+        raise CalculixError(f"the shell tube of {design.label()} converged no increment ({shell.message})")
+    bar = run_tube(design, n_axial=n_axial, n_circ=n_circ, preset=preset, ridge_ratio=ridge_ratio,
+                   displacement=reach, n_increments=max(n_increments, 10))
+    hi = min(reach, float(np.max(bar.obs.displacement)))
+    u = np.linspace(0.0, hi, 9)
+    diff = {}
+    for name in ("force", "radial", "eps_y", "theta"):
+        b = np.concatenate([[0.0], bar.obs.displacement]), np.concatenate([[getattr(bar.obs, name)[0]],
+                                                                          getattr(bar.obs, name)])
+        s = np.concatenate([[0.0], shell.obs.displacement]), np.concatenate([[getattr(shell.obs, name)[0]],
+                                                                            getattr(shell.obs, name)])
+        if name == "force":  # the unloaded state carries no force in either model
+            b[1][0] = s[1][0] = 0.0
+        diff[name] = (_interp(u, *b), _interp(u, *s))
+    return TubeComparison(design.label(), bar, shell, u, diff)
+
+
+def plot_tube(c: TubeComparison, out: Path) -> Path:
+    """Force–displacement and mid-section radial displacement of both models on one figure."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    b, s = c.bar.obs, c.shell.obs
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.5, 3.8))
+    a1.plot(np.r_[0, b.displacement], np.r_[0, b.force], "o-", ms=3, label="bar-and-hinge")
+    a1.plot(np.r_[0, s.displacement], np.r_[0, s.force], "s-", ms=3, label="shell (CalculiX)")
+    a1.set_xlabel("cap displacement (mm)")
+    a1.set_ylabel("force (N)")
+    a1.legend(fontsize=7)
+    a2.plot(b.displacement, b.radial, "o-", ms=3, label="bar-and-hinge")
+    a2.plot(s.displacement, s.radial, "s-", ms=3, label="shell")
+    a2.set_xlabel("cap displacement (mm)")
+    a2.set_ylabel("mid-section radial displacement (mm)")
+    a2.legend(fontsize=7)
+    lay = c.shell.cell
+    fig.suptitle(f"{c.design}: {lay.n} x {lay.m} tube, bar-and-hinge vs shell")
+    f = Path(out)
+    with atomic_path(f) as tmp:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return f
+
+
+def tube_rows(c: TubeComparison) -> list[dict]:
+    """At the largest common displacement: force and radial displacement of both models and their ratio."""
+    b_f, s_f = c.diff["force"]
+    b_r, s_r = c.diff["radial"]
+    lay = c.shell.cell
+    return [{"design": c.design, "cells": [lay.n, lay.m], "nodes": int(lay.model.n_nodes),
+             "displacement_mm": float(c.displacement[-1]), "shell_completed": bool(c.shell.completed),
+             "force_bar_N": float(b_f[-1]), "force_shell_N": float(s_f[-1]),
+             "force_ratio": float(s_f[-1] / b_f[-1]) if b_f[-1] else float("nan"),
+             "radial_bar_mm": float(b_r[-1]), "radial_shell_mm": float(s_r[-1])}]

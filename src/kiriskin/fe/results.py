@@ -17,7 +17,8 @@ import numpy as np
 
 from kiriskin.fe.runner import CalculixError
 
-_HEADER = re.compile(r"^\s*(?P<what>[a-zA-Z][a-zA-Z .]*?)\s*\((?P<comp>[^)]*)\)\s*for set\s+(?P<set>\S+)"
+# "displacements (vx,vy,vz) for set ..." or, for one-value totals, "total internal energy for set ..."
+_HEADER = re.compile(r"^\s*(?P<what>[a-zA-Z][a-zA-Z .]*?)\s*(?:\((?P<comp>[^)]*)\))?\s*for set\s+(?P<set>\S+)"
                      r"\s+and time\s+(?P<time>\S+)")
 
 
@@ -90,7 +91,7 @@ def read_dat(path: str | Path) -> DatFile:
         line = text[i]
         m = _HEADER.match(line)
         if m:
-            comps = tuple(c.strip() for c in m.group("comp").split(","))
+            comps = tuple(c.strip() for c in (m.group("comp") or "value").split(","))
             ids, rows = [], []
             i += 1
             while i < len(text) and not text[i].strip():

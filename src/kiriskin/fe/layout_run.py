@@ -1,0 +1,299 @@
+"""Sheets and tubes in CalculiX: the pull between the grips and the observables of ``kiriskin simulate``.
+
+* **tube** — the left cap is held; the right cap moves by ``displacement`` along the axis,
+  held in y and z (the two caps do not rotate: the bar-and-hinge model's
+  :class:`~kiriskin.sim.bc.RigidTie` caps, one held, one on a slide). Every node of a cap's
+  bonded strip region follows it, so the caps are *BOUNDARY conditions on those nodes and
+  the pull is the total reaction over the right cap's nodes.
+* **sheet** — as :func:`kiriskin.sim.analysis.run_sheet`: the left end pivots held in x,
+  the right ones pulled by ``(1 + eps_end) · length``, free in y; one left pivot pinned in
+  y and z, two more held in z.
+
+``*STATIC, NLGEOM`` with the displacement ramped over the step; ``procedure="dynamic"``
+is ``*DYNAMIC`` (implicit, α = −0.3) over the same ramp, ``"auto"`` falls back to it.
+
+Observables per printed increment (:class:`LayoutObservations`): ``displacement`` of the
+grip (mm), ``force`` (N, the reaction sum), ``stress = force / (2 Lx t)`` as
+:func:`kiriskin.sim.analysis.observe`, ``eps_x = displacement / length``; ``radial`` the
+mean change of the distance from the axis of the panel nodes of the two panel columns next
+to the tube's mid-plane (mm); ``theta`` the mean signed rigid-fit rotation of the skin panels
+about their normal; ``h`` the mean tip height of each hinge type along the normal at its pivot
+over ``Ly`` (1, 3) or ``Lx`` (2, 4); ``eps_y``: sheet, from the affine fit of the hinge
+pivots' in-plane positions; tube, ``radial / R`` (the circumferential strain at mid-length).
+"""
+
+from __future__ import annotations
+
+import logging
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from kiriskin.errors import bad_value
+from kiriskin.fe import deck as D
+from kiriskin.fe.layout import FELayout, build_layout
+from kiriskin.fe.results import read_dat, read_frd
+from kiriskin.fe.runner import CalculixError, run
+
+log = logging.getLogger(__name__)
+
+#: Relative match of a .dat step time and the .frd block's (6 significant digits there).
+FRD_TIME_TOL = 1e-5
+#: Numerical damping of the implicit dynamic fallback (Hilber-Hughes-Taylor alpha).
+DYNAMIC_ALPHA = -0.3
+
+
+@dataclass(frozen=True)
+class LayoutObservations:
+    step: np.ndarray
+    time: np.ndarray
+    displacement: np.ndarray
+    force: np.ndarray
+    force_left: np.ndarray  # reaction at the other grip (equilibrium: -force)
+    stress: np.ndarray
+    eps_x: np.ndarray
+    eps_y: np.ndarray
+    theta: np.ndarray
+    theta_spread: np.ndarray
+    h: np.ndarray  # (n, 4)
+    radial: np.ndarray  # tube: mid-section radial displacement (mm); nan for a sheet
+    distortion: np.ndarray
+    energy: np.ndarray | None = None  # total strain energy (N mm) from ccx's ELSE
+
+
+@dataclass(frozen=True)
+class LayoutResult:
+    """``cell`` is the :class:`~kiriskin.fe.layout.FELayout` (named as :class:`~kiriskin.fe.analysis.FEResult`'s
+    so the CSV and VTU writers take both)."""
+
+    cell: FELayout
+    obs: LayoutObservations
+    folder: Path
+    procedure: str
+    u: np.ndarray  # (n, N, 3)
+    completed: bool
+    message: str
+
+
+def grip_cards(lay: FELayout) -> tuple[list[str], np.ndarray, list[str]]:
+    """The fixed boundary rows, the pulled nodes and the print sets ``[pulled, held]`` of a layout."""
+    S = lay.model.node_sets
+    if lay.layout == "tube":
+        left, right = S["cap_left"], S["cap_right"]
+        rows = ["*BOUNDARY"] + D.boundary(left, 1, 3) + D.boundary(right, 2, 3)
+        return rows, right, ["CAP_RIGHT", "CAP_LEFT"]
+    left, right = S["left_pivots"], S["right_pivots"]
+    y = lay.model.nodes[:, 1]
+    pin = left[np.argmin(np.abs(y[left] - y[left].mean()))]
+    far = left[np.argmax(np.abs(y[left] - y[pin]))]
+    rz = right[np.argmin(np.abs(y[right] - y[pin]))]
+    rows = ["*BOUNDARY"] + D.boundary(left, 1, 1) + D.boundary([pin], 2, 3) + D.boundary([rz], 3, 3) + \
+        D.boundary([far], 3, 3)
+    return rows, right, ["RIGHT_PIVOTS", "LEFT_PIVOTS"]
+
+
+def layout_deck(lay: FELayout, u_end: float, *, procedure: str = "static", n_increments: int = 20,
+                u_left: float | None = None, nlgeom: bool = True, planar: bool = False) -> str:
+    """The deck pulling the right grip by ``u_end`` (mm) along x; ``u_left`` also moves the left grip
+    (a rigid translation when equal to ``u_end``: the check that the model has no spurious strain).
+    ``nlgeom=False``: a linear step (one increment); ``planar`` (sheets): the skin panels'
+    stiffened regions held at z = 0. The step prints the grips' total reactions, the ``GRIP``
+    and ``OBS`` displacements and the total strain energy (``ELSE`` of ``EALL``)."""
+    cards = D.model_cards(lay.model)
+    fixed, pulled, (pset, hset) = grip_cards(lay)
+    if u_left is not None:  # replace the held x of the left grip by a prescribed one
+        held = lay.model.node_sets["cap_left" if lay.layout == "tube" else "left_pivots"]
+        fixed = [r for r in fixed if not any(r.startswith(f"{int(v) + 1}, 1,") for v in held)]
+        fixed += D.boundary(held, 2, 3) if lay.layout == "tube" else []
+    if planar:
+        if lay.layout != "sheet":
+            raise bad_value("planar", "False for a tube (its panels are not in one plane)", planar)
+        held = np.concatenate([lay.model.node_sets[k] for k in ("left_pivots", "right_pivots")])
+        fixed += D.boundary(np.setdiff1d(np.concatenate(lay.panel_nodes), held), 3, 3)
+    cards += fixed
+    cards += ["*AMPLITUDE, NAME=RAMP", "0., 0., 1., 1."]
+    dt = 1.0 / n_increments
+    if not nlgeom:
+        cards += ["*STEP", "*STATIC"]
+    elif procedure == "static":
+        cards += [f"*STEP, NLGEOM, INC={100 * n_increments}", "*STATIC",
+                  f"{D.num(dt / 4)}, 1.0, {D.num(dt * 1e-4)}, {D.num(dt)}"]
+    else:
+        cards += [f"*STEP, NLGEOM, INC={400 * n_increments}", f"*DYNAMIC, ALPHA={D.num(DYNAMIC_ALPHA)}",
+                  f"{D.num(dt)}, 1.0, {D.num(dt * 1e-4)}, {D.num(dt)}"]
+    cards += ["*BOUNDARY, AMPLITUDE=RAMP"] + D.boundary(pulled, 1, 1, u_end)
+    if u_left is not None:
+        held = lay.model.node_sets["cap_left" if lay.layout == "tube" else "left_pivots"]
+        cards += D.boundary(held, 1, 1, u_left)
+    cards += [f"*NODE PRINT, NSET={pset}, TOTALS=ONLY", "RF", f"*NODE PRINT, NSET={hset}, TOTALS=ONLY", "RF",
+              "*NODE PRINT, NSET=GRIP", "U", "*NODE PRINT, NSET=OBS", "U", "*EL PRINT, ELSET=EALL, TOTALS=ONLY", "ELSE", "*NODE FILE, OUTPUT=2D", "U", "*END STEP"]
+    return "\n".join(cards) + "\n"
+
+
+def _rotation_about(ref: np.ndarray, cur: np.ndarray, normal: np.ndarray) -> tuple[float, float]:
+    """Signed rotation about ``normal`` of the best rigid fit of ``ref`` onto ``cur``, and the rms misfit."""
+    A = ref - ref.mean(axis=0)
+    B = cur - cur.mean(axis=0)
+    U, _, Vt = np.linalg.svd(A.T @ B)
+    dd = np.sign(np.linalg.det(Vt.T @ U.T))
+    R = Vt.T @ np.diag([1.0, 1.0, dd]) @ U.T
+    t1 = A[np.argmax(np.linalg.norm(A, axis=1))]
+    t1 = t1 / np.linalg.norm(t1)
+    Rt = R @ t1
+    ang = np.arctan2(np.cross(t1, Rt) @ normal, t1 @ Rt)
+    return float(ang), float(np.sqrt(np.mean(np.sum((B - A @ R.T) ** 2, axis=1))))
+
+
+def mid_section_nodes(lay: FELayout) -> np.ndarray:
+    """Panel nodes of the two skin-panel columns next to the mid-plane x = (length)/2 of the layout."""
+    px = lay.panel_x
+    xmid = 0.5 * (px.min() + px.max())
+    dist = np.abs(px - xmid)
+    sel = dist <= dist.min() + 0.5 * lay.Lx + 1e-9 * lay.Lx
+    return np.unique(np.concatenate([lay.panel_nodes[i] for i in np.flatnonzero(sel)]))
+
+
+def observe_layout(lay: FELayout, U: np.ndarray, disp: np.ndarray, force: np.ndarray, force_left: np.ndarray,
+                   time: np.ndarray) -> LayoutObservations:
+    """Observables from the displacements of every node (n, N, 3) and the grip reactions."""
+    n = len(time)
+    X0 = lay.model.nodes
+    th, spread, dist = np.empty(n), np.empty(n), np.empty(n)
+    h = np.empty((n, 4))
+    ey = np.empty(n)
+    radial = np.full(n, np.nan)
+    mid = mid_section_nodes(lay) if lay.layout == "tube" else None
+    HN = lay.hinge_nodes
+    nO = lay.normal[HN[:, 0]]
+    if lay.layout == "tube":  # a pivot on a corner line: the mean normal of its panels' sides
+        nO = lay.normal[HN].mean(axis=1)
+        nO /= np.linalg.norm(nO, axis=1, keepdims=True)
+    pnormal = [lay.normal[p].mean(axis=0) for p in lay.panel_nodes]
+    scale = np.array([lay.Ly, lay.Lx, lay.Ly, lay.Lx])
+    R0 = lay.radius
+    for i in range(n):
+        x = X0 + U[i]
+        rots, mis = [], []
+        for p, nodes in enumerate(lay.panel_nodes):
+            nn = pnormal[p] / np.linalg.norm(pnormal[p])
+            a, e = _rotation_about(lay.flat[nodes], x[nodes], nn)
+            rots.append(lay.panel_sense[p] * a)
+            mis.append(e)
+        th[i], spread[i], dist[i] = np.mean(rots), np.ptp(rots), np.median(mis)
+        xh = x[HN]
+        base = xh[:, [0, 2, 3]].mean(axis=1)
+        tips = np.einsum("hk,hk->h", xh[:, 1] - base, nO) * lay.hinge_popup
+        h[i] = [tips[lay.hinge_type == t].mean() if np.any(lay.hinge_type == t) else np.nan
+                for t in range(1, 5)]
+        h[i] /= scale
+        if mid is not None:
+            radial[i] = float(np.mean(np.linalg.norm(x[mid, 1:], axis=1) - np.linalg.norm(X0[mid, 1:], axis=1)))
+            ey[i] = radial[i] / R0
+        else:  # affine fit of the pivots: x_i = F X_i + c
+            P0 = lay.flat[HN[:, 0], :2]
+            P1 = x[HN[:, 0], :2]
+            A = np.column_stack([P0, np.ones(len(P0))])
+            F = np.linalg.lstsq(A, P1, rcond=None)[0][:2].T
+            ey[i] = F[1, 1] - 1.0
+    length = lay.length
+    ex = disp / length
+    stress = force / (2 * lay.Lx * lay.thickness)  # as kiriskin.sim.analysis.observe, every layout
+    return LayoutObservations(np.arange(n), time, disp, force, force_left, stress, ex, ey, th, spread, h, radial,
+                              dist)
+
+
+def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displacement: float | None = None,
+               eps_end: float | None = None, n_increments: int = 20,
+               procedure: Literal["static", "dynamic", "auto"] = "auto", folder: str | Path | None = None,
+               threads: int = 1, progress: bool | None = None, u_left: float | None = None,
+               nlgeom: bool = True, planar: bool = False, timeout: float | None = None,
+               **layout_options) -> LayoutResult:
+    """Pull a sheet or tube shell model of ``design`` between its grips (see the module docstring).
+
+    ``displacement`` (mm) of the right grip; or ``eps_end`` (its fraction of the grips' flat
+    distance); default: the closed-form εx at 0.95 θ* (tubes: 20 mm, the bar-and-hinge tube's).
+    ``u_left`` moves the left grip too (a rigid translation check); ``nlgeom``, ``planar``: see
+    :func:`layout_deck`; ``timeout`` (s) stops a ccx run (what converged is kept). ``layout_options`` go to
+    :func:`kiriskin.fe.layout.build_layout`.
+    """
+    from kiriskin.sim.analysis import closed_form, default_theta_end
+
+    if procedure not in ("static", "dynamic", "auto"):
+        raise bad_value("procedure", "one of 'static', 'dynamic', 'auto'", procedure)
+    if not (isinstance(n_increments, int) and n_increments >= 1):
+        raise bad_value("n_increments", "an integer >= 1", n_increments)
+    lay = build_layout(design, layout, n, m, **layout_options)
+    if displacement is None:
+        if eps_end is None and layout == "tube":
+            displacement = 20.0
+        else:
+            if eps_end is None:
+                te = default_theta_end(design)
+                eps_end = float(closed_form(design, te).eps_x) if te is not None else 0.05
+            displacement = float(eps_end) * lay.length
+    if not (np.isfinite(displacement) and displacement != 0):
+        raise bad_value("displacement", "a finite, non-zero displacement (mm)", displacement)
+    grip = lay.model.node_sets["cap_right" if layout == "tube" else "right_pivots"][:1]
+    lay_m = lay.model.with_(node_sets={**lay.model.node_sets, "GRIP": grip})
+    lay = replace(lay, model=lay_m)
+    tmp = None
+    if folder is None:
+        tmp = tempfile.TemporaryDirectory(prefix="kiriskin-fe-")
+        folder = tmp.name
+    folder = Path(folder)
+    try:
+        procs = ["static", "dynamic"] if procedure == "auto" else [procedure]
+        failed, message = None, ""
+        for proc in procs:
+            job = f"{layout}_{proc}"
+            try:
+                run(layout_deck(lay, displacement, procedure=proc, n_increments=n_increments, u_left=u_left,
+                                nlgeom=nlgeom, planar=planar),
+                    folder, job=job, threads=threads, progress=progress, timeout=timeout)
+                failed = None
+                break
+            except CalculixError as exc:
+                failed, message = exc, f"{proc} run failed: {exc}"
+                log.warning("%s", message)
+        dat_path = folder / f"{job}.dat"
+        if failed is not None:
+            try:
+                ok = len(read_dat(dat_path).select("displacements", "GRIP")) > 0
+            except (OSError, CalculixError):
+                ok = False
+            if not ok:
+                raise failed
+        dat = read_dat(dat_path)
+        _, pset, hset = ["", *grip_cards(lay)[2]]
+        t, _, Ug = dat.series("displacements", "GRIP")
+        _, _, Fp = dat.series("total force", pset)
+        _, _, Fh = dat.series("total force", hset)
+        frd = read_frd(folder / f"{job}.frd")
+        blocks = frd.select("DISP")
+        values = np.array([b.value for b in blocks])
+        N = lay.model.n_nodes
+        U = np.zeros((len(t), N, 3))
+        for i, ti in enumerate(t):
+            hit = np.flatnonzero(np.abs(values - ti) <= FRD_TIME_TOL * max(abs(ti), 1e-12))
+            if len(hit) == 0:
+                raise CalculixError(f"no .frd displacement block at step time {ti:g} in {folder}")
+            b = blocks[hit[0]]
+            ok = b.ids <= N
+            U[i, b.ids[ok] - 1] = b.values[ok, :3]
+        disp = Ug[:, 0, 0] - (0.0 if u_left is None else u_left * t)
+        obs = observe_layout(lay, U, disp, Fp[:, 0, 0], Fh[:, 0, 0], t)
+        try:
+            energy = dat.series("total internal energy", "EALL")[2][:, 0, 0]
+        except CalculixError:
+            energy = np.full(len(t), np.nan)
+        obs = replace(obs, energy=energy)
+        done = failed is None and bool(np.isclose(t[-1], 1.0))
+        if not done and not message:
+            message = f"stopped at step time {t[-1]:.4g}"
+        return LayoutResult(lay, obs, folder, proc, U, done, message or "completed")
+    finally:
+        if tmp is not None:
+            tmp.cleanup()

@@ -1,0 +1,130 @@
+"""Sheets and tubes in CalculiX: the mesh joins every fold and closes the tube's seam; a pull is in
+equilibrium, its work is the strain energy, a rigid translation strains nothing, and the tube's
+answer has the tube's rotational symmetry (an open seam would break it)."""
+
+import numpy as np
+import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from kiriskin import catalogue
+from kiriskin.errors import KiriskinError
+from kiriskin.fe.layout import build_layout
+from kiriskin.fe.layout_run import run_layout
+
+#: Coarse meshes keep the FE tests fast: 8 mm elements, 1.6 mm creases (SN's flaps allow it).
+COARSE = dict(mesh_size=8.0, crease_width=1.6)
+#: Equilibrium of the two grips' total reactions (ccx prints 7 digits).
+BALANCE_TOL = 1e-4
+#: Work of a linear pull against ccx's strain energy (both from ccx's 7-digit output).
+ENERGY_TOL = 2e-3
+#: Symmetry of the tube's answer under a turn by 2 pi / m about its axis (relative to the largest u).
+SYMMETRY_TOL = 1e-3
+
+
+def _components(model) -> int:
+    el = model.elements
+    r = np.repeat(np.arange(len(el)), el.shape[1])
+    a = coo_matrix((np.ones(len(r)), (r, el.ravel() + len(el))), shape=(len(el) + model.n_nodes,) * 2)
+    return connected_components(a, directed=False)[0]
+
+
+def _hanging(lay) -> int:
+    """Vertex nodes inside an edge that one element alone uses, off the slit lines (non-conforming)."""
+    el, X = lay.mesh.elements, lay.mesh.nodes
+    edges = np.concatenate([el[:, [0, 1]], el[:, [1, 2]], el[:, [2, 0]]])
+    key = np.sort(edges, axis=1)
+    _, inv, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    free = edges[count[inv.ravel()] == 1]
+    A, B = X[free[:, 0]], X[free[:, 1]]
+    corner = np.unique(el[:, :3])
+    P = X[corner]
+    tree = cKDTree(P)
+    hits = 0
+    for a, b in zip(A, B):  # candidates near each free edge
+        mid, r = 0.5 * (a + b), 0.5 * np.linalg.norm(b - a)
+        for j in tree.query_ball_point(mid, r * (1 - 1e-9)):
+            p = P[j]
+            t = np.dot(p - a, b - a) / np.dot(b - a, b - a)
+            if 1e-6 < t < 1 - 1e-6 and np.linalg.norm(a + t * (b - a) - p) < 1e-7 * lay.Lx:
+                g = p / np.array([lay.Lx, lay.Ly])
+                if not np.any(np.abs(g - np.round(g)) < 1e-9):
+                    hits += 1
+    return hits
+
+
+@pytest.mark.parametrize("layout,n,m", [("sheet", 1, 2), ("tube", 1, 2)])
+def test_layout_mesh_is_one_conforming_piece(layout, n, m):
+    lay = build_layout(catalogue.get("SN"), layout, n, m, **COARSE)
+    assert _components(lay.model) == 1
+    assert _hanging(lay) == 0
+    used = np.zeros(lay.model.n_nodes, bool)
+    used[lay.model.elements.ravel()] = True
+    assert used.all()
+    if layout == "tube":
+        assert lay.merged > 0  # the seam is closed by merging its copies
+        # every node is on the tube's polygon (distance from the axis between apothem and radius)
+        r = np.linalg.norm(lay.flat[:, 1:], axis=1)
+        R = lay.radius
+        assert np.all(r <= R * (1 + 1e-9)) and np.all(r >= R * np.cos(np.pi / (2 * m)) * (1 - 1e-9))
+        assert len(lay.model.node_sets["cap_left"]) and len(lay.model.node_sets["cap_right"])
+    else:
+        assert len(lay.model.node_sets["left_pivots"]) == 2 * m == len(lay.model.node_sets["right_pivots"])
+
+
+def test_layout_refuses_bad_input():
+    with pytest.raises(KiriskinError, match="m >= 2"):
+        build_layout(catalogue.get("SN"), "tube", 2, 1)
+    with pytest.raises(KiriskinError, match="layout"):
+        build_layout(catalogue.get("SN"), "ring", 2, 2)
+    with pytest.raises(KiriskinError, match="crease_width"):
+        build_layout(catalogue.get("AN"), "sheet", 1, 1, crease_width=50.0)
+
+
+def _turn(m: int) -> np.ndarray:
+    a = 2 * np.pi / m
+    return np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+
+
+def test_tube_pull_is_balanced_does_work_equal_to_its_energy_and_has_the_tubes_symmetry(ccx, tmp_path):
+    d = catalogue.get("SN")
+    r = run_layout(d, "tube", 1, 2, displacement=0.05, nlgeom=False, folder=tmp_path, **COARSE)
+    o = r.obs
+    F, delta = o.force[-1], o.displacement[-1]
+    assert delta == pytest.approx(0.05, rel=1e-6)
+    assert F > 0
+    assert o.force_left[-1] == pytest.approx(-F, rel=BALANCE_TOL)
+    assert o.energy[-1] == pytest.approx(0.5 * F * delta, rel=ENERGY_TOL)
+    # the answer turned by 2 pi / m about the axis is the answer (corner nodes matched by position)
+    lay = r.cell
+    X = lay.model.nodes
+    corner = np.unique(lay.model.elements[:, :3])
+    Rm = _turn(lay.m)
+    tree = cKDTree(X[corner])
+    # nodes facing each other across a slit share a position: leave them out of the matching
+    twins = np.array(sorted({i for pair in tree.query_pairs(1e-6 * lay.Lx) for i in pair}), np.int64)
+    alone = np.ones(len(corner), bool)
+    alone[twins] = False
+    dist, j = tree.query(X[corner] @ Rm.T)
+    ok = (dist < 1e-6 * lay.Lx) & alone & alone[np.minimum(j, len(corner) - 1)]
+    assert ok.mean() > 0.5  # most of the mesh repeats cell by cell
+    u = r.u[-1]
+    err = np.abs(u[corner[ok]] @ Rm.T - u[corner[j[ok]]]).max()
+    assert err < SYMMETRY_TOL * np.abs(u).max()
+
+
+def test_tube_rigid_translation_strains_nothing(ccx, tmp_path):
+    r = run_layout(catalogue.get("SN"), "tube", 1, 2, displacement=0.5, u_left=0.5, nlgeom=False, folder=tmp_path,
+                   **COARSE)
+    assert np.abs(r.u[-1] - [0.5, 0, 0]).max() < 1e-9
+    assert abs(r.obs.force[-1]) < 1e-9 and abs(r.obs.energy[-1]) < 1e-12
+
+
+def test_planar_sheet_pull_is_balanced_and_does_work_equal_to_its_energy(ccx, tmp_path):
+    r = run_layout(catalogue.get("SN"), "sheet", 1, 2, displacement=0.02, nlgeom=False, planar=True,
+                   folder=tmp_path, **COARSE)
+    o = r.obs
+    F = o.force[-1]
+    assert F > 0 and o.force_left[-1] == pytest.approx(-F, rel=BALANCE_TOL)
+    assert o.energy[-1] == pytest.approx(0.5 * F * 0.02, rel=ENERGY_TOL)
