@@ -17,13 +17,13 @@ def test_fe_refuses_cell_options_for_a_tube_with_one_clear_line(capsys):
     assert "m >= 2" in capsys.readouterr().err
 
 
-def test_fe_tube_writes_csv_and_json(ccx, tmp_path, capsys):
-    out_csv = tmp_path / "tube.csv"
-    rc = main(["fe", "SN", "--tube", "--tube-cells", "1", "2", "--mesh", "8", "--crease", "1.6", "--displacement",
+def test_fe_sheet_writes_csv_and_json(ccx, tmp_path, capsys):
+    out_csv = tmp_path / "sheet.csv"
+    rc = main(["fe", "SN", "--sheet", "1", "1", "--planar", "--mesh", "8", "--crease", "1.6", "--displacement",
                "0.02", "--increments", "1", "--procedure", "static", "--csv", str(out_csv), "--json"])
     assert rc == 0
     s = json.loads(capsys.readouterr().out)
-    assert s["layout"] == "tube" and s["cells"] == [1, 2] and s["completed"]
+    assert s["layout"] == "sheet" and s["cells"] == [1, 1] and s["completed"]
     assert s["displacement_mm"] == pytest.approx(0.02, rel=1e-6) and s["force_N"] > 0
     rows = list(csv.reader(out_csv.open()))
     assert tuple(rows[0][: len(CELL_COLUMNS)]) == CELL_COLUMNS and len(rows) - 1 == s["increments"]

@@ -176,3 +176,92 @@ def default_folder() -> Path:  # pragma: no cover - convenience for interactive 
     import tempfile
 
     return Path(tempfile.mkdtemp(prefix="kiriskin-fe-"))
+
+
+@dataclass(frozen=True)
+class Arch:
+    """A clamped shallow arch ``z = rise (1 − cos 2πx/L) / 2`` of the strip ``[0, L] × [0, b]``;
+    ``mid`` the nodes of its crown line ``x = L/2`` and their consistent line-load weights."""
+
+    model: D.ShellModel
+    clamped: np.ndarray
+    mid: np.ndarray
+    mid_weight: np.ndarray
+    L: float
+    rise: float
+
+
+def shallow_arch(L: float = 20.0, b: float = 2.0, rise: float = 0.5, *, size: float = 1.0, t: float = SUBSTRATE_T,
+                 E: float = SUBSTRATE_E, nu: float = 0.0) -> Arch:
+    """Mesh the arch (S6; the crown line is a mesh line) — a structure that snaps through under a
+    dead crown load: the test case of the ``*DYNAMIC`` fallback."""
+    from kiriskin.fe.mesh import mesh_polygons
+
+    if not (0 < rise < L / 4):
+        raise bad_value("rise", "0 < rise < L / 4 (a shallow arch)", rise)
+    V = {"a": (0, 0), "m0": (L / 2, 0), "b": (L, 0), "c": (L, b), "m1": (L / 2, b), "d": (0, b)}
+    m = mesh_polygons(V, [["a", "m0", "m1", "d"], ["m0", "b", "c", "m1"]], size)
+    x = m.nodes[:, 0]
+    X = np.column_stack([m.nodes, rise * 0.5 * (1 - np.cos(2 * np.pi * x / L))])
+    tol = 1e-9 * L
+    clamped = np.flatnonzero((x < tol) | (x > L - tol))
+    mid = np.flatnonzero(np.abs(x - L / 2) < tol)
+    mid = mid[np.argsort(X[mid, 1])]
+    y = X[mid, 1]
+    w = np.zeros(len(mid))
+    for k in range(0, len(mid) - 2, 2):
+        w[k:k + 3] += (y[k + 2] - y[k]) * np.array([1, 4, 1]) / 6
+    model = D.ShellModel(X, m.elements, "S6", np.zeros(len(m.elements), np.int64), (D.Section("arch", t, E, nu),),
+                         {"CLAMP": clamped, "MID": mid})
+    return Arch(model, clamped, mid, w / w.sum(), L, rise)
+
+
+def arch_run(a: Arch, folder, *, load: float | None = None, crown_displacement: float | None = None,
+             procedure: str = "static", increments: int = 40, mass_scale: float = 1.0, hold: float = 0.0,
+             threads: int = 1, job: str = "arch"):
+    """Push the crown of the arch down: by a dead line ``load`` (N, ramped over the step) or a prescribed
+    ``crown_displacement`` (mm). ``procedure``: ``"static"`` (``*STATIC, NLGEOM``) or ``"dynamic"``
+    (``*DYNAMIC, ALPHA=-0.3``, implicit with numerical damping, over a step of 1 s) with the density
+    scaled by ``mass_scale`` — the quasi-static use of dynamics: the arch's periods brought to a few
+    hundredths of the step, so that the snap takes a hundred-odd increments and the numerical damping
+    kills the motion after it within the step (ccx 2.20's ``*DAMPING, BETA=`` Rayleigh damping was
+    tried and made the same run fail with "increment size smaller than minimum" before the snap). ``hold``: the last fraction of the step keeps the full load (the ramp ends at
+    ``1 − hold``).
+
+    Returns ``(time, crown deflection (downward, mm), crown force (N))`` of every converged increment;
+    a failed ccx run raises :class:`~kiriskin.fe.runner.CalculixError`.
+    """
+    if (load is None) == (crown_displacement is None):
+        raise bad_value("load, crown_displacement", "exactly one given", (load, crown_displacement))
+    model = a.model
+    if mass_scale != 1.0:
+        from dataclasses import replace
+
+        model = model.with_(sections=tuple(replace(sec, density=sec.density * mass_scale) for sec in model.sections))
+    cards = D.model_cards(model)
+    if not 0 <= hold < 1:
+        raise bad_value("hold", "0 <= hold < 1", hold)
+    ramp = f"0., 0., {D.num(1 - hold)}, 1." + (", 1., 1." if hold else "")
+    cards += ["*BOUNDARY"] + D.boundary(a.clamped, 1, 6) + ["*AMPLITUDE, NAME=RAMP", ramp]
+    dt = 1.0 / increments
+    if procedure == "static":
+        cards += [f"*STEP, NLGEOM, INC={100 * increments}", "*STATIC", f"{D.num(dt)}, 1.0, {D.num(dt * 1e-5)}, {D.num(dt)}"]
+    elif procedure == "dynamic":
+        cards += [f"*STEP, NLGEOM, INC={1000 * increments}", "*DYNAMIC, ALPHA=-0.3",
+                  f"{D.num(dt)}, 1.0, {D.num(dt * 1e-6)}, {D.num(dt)}"]
+    else:
+        raise bad_value("procedure", "'static' or 'dynamic'", procedure)
+    if load is not None:
+        cards += ["*CLOAD, AMPLITUDE=RAMP"] + [f"{n + 1}, 3, {D.num(-load * w)}" for n, w in zip(a.mid, a.mid_weight)]
+    else:
+        cards += ["*BOUNDARY, AMPLITUDE=RAMP"] + D.boundary(a.mid, 3, 3, -crown_displacement)
+    cards += ["*NODE PRINT, NSET=MID", "U", "*NODE PRINT, NSET=MID, TOTALS=ONLY", "RF", "*END STEP"]
+    r = run("\n".join(cards) + "\n", folder, job=job, threads=threads)
+    dat = read_dat(r.path(".dat"))
+    t, _, U = dat.series("displacements", "MID")
+    w = -U[:, :, 2].mean(axis=1)
+    if load is not None:
+        F = load * np.minimum(t / (1 - hold), 1.0)
+    else:
+        F = -dat.series("total force", "MID")[2][:, 0, 2]
+    return t, w, F
