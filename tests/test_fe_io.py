@@ -91,3 +91,19 @@ def test_numbers_fit_ccx_fields():
     for x in (4.583333333333334e-05, -1.0 / 3.0, 1e300, -1.234567890123456e-300, 2200.0):
         s = D.num(x)
         assert len(s) <= 19 and float(s) == pytest.approx(x, rel=1e-11)
+
+
+def test_a_run_past_its_timeout_is_stopped_while_ccx_still_prints(ccx, tmp_path):
+    """The timeout stops a job that is still streaming its progress (it used to be checked only
+    after ccx had finished)."""
+    import time
+
+    from kiriskin.fe import validation as V
+    from kiriskin.fe.runner import CalculixError
+
+    a = V.shallow_arch(size=2.0)
+    t0 = time.perf_counter()
+    with pytest.raises(CalculixError, match="timeout"):
+        V.arch_run(a, tmp_path, load=0.01, increments=40, procedure="dynamic", mass_scale=100.0, hold=0.3,
+                   timeout=1.0)
+    assert time.perf_counter() - t0 < 20  # the full run takes about a minute

@@ -14,6 +14,7 @@ import os
 import re
 import shutil
 import subprocess
+import threading
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -113,6 +114,11 @@ def run(inp_text: str, folder: str | os.PathLike, *, job: str = "job", threads: 
     log.info("ccx %s in %s (%d thread(s))", job, folder, threads)
     with subprocess.Popen([exe, "-i", job], cwd=folder, env=env, stdout=subprocess.PIPE,
                           stderr=subprocess.STDOUT, text=True, errors="replace") as proc:
+        # the timeout must also stop a job that is still printing (the loop below reads until ccx ends)
+        timer = threading.Timer(timeout, proc.kill) if timeout is not None else None
+        if timer is not None:
+            timer.daemon = True
+            timer.start()
         try:
             assert proc.stdout is not None
             for line in proc.stdout:
@@ -129,10 +135,16 @@ def run(inp_text: str, folder: str | os.PathLike, *, job: str = "job", threads: 
             proc.kill()
             raise CalculixError(f"ccx job {job!r} exceeded timeout={timeout} s") from None
         finally:
+            fired = timer is not None and not timer.is_alive() and proc.returncode is not None and \
+                proc.returncode < 0
+            if timer is not None:
+                timer.cancel()
             if bar is not None:
                 bar.close()
     stdout = "".join(out)
     (folder / f"{job}.log").write_text(stdout, encoding="utf-8")
+    if fired:
+        raise CalculixError(f"ccx job {job!r} exceeded timeout={timeout} s (deck and output kept in {folder})")
     msg = failure(stdout, rc)
     if msg is not None:
         raise CalculixError(f"ccx job {job!r} failed: {msg} (deck and output kept in {folder})")

@@ -218,7 +218,7 @@ def shallow_arch(L: float = 20.0, b: float = 2.0, rise: float = 0.5, *, size: fl
 
 def arch_run(a: Arch, folder, *, load: float | None = None, crown_displacement: float | None = None,
              procedure: str = "static", increments: int = 40, mass_scale: float = 1.0, hold: float = 0.0,
-             threads: int = 1, job: str = "arch"):
+             threads: int = 1, job: str = "arch", timeout: float | None = None):
     """Push the crown of the arch down: by a dead line ``load`` (N, ramped over the step) or a prescribed
     ``crown_displacement`` (mm). ``procedure``: ``"static"`` (``*STATIC, NLGEOM``) or ``"dynamic"``
     (``*DYNAMIC, ALPHA=-0.3``, implicit with numerical damping, over a step of 1 s) with the density
@@ -256,7 +256,7 @@ def arch_run(a: Arch, folder, *, load: float | None = None, crown_displacement: 
     else:
         cards += ["*BOUNDARY, AMPLITUDE=RAMP"] + D.boundary(a.mid, 3, 3, -crown_displacement)
     cards += ["*NODE PRINT, NSET=MID", "U", "*NODE PRINT, NSET=MID, TOTALS=ONLY", "RF", "*END STEP"]
-    r = run("\n".join(cards) + "\n", folder, job=job, threads=threads)
+    r = run("\n".join(cards) + "\n", folder, job=job, threads=threads, timeout=timeout)
     dat = read_dat(r.path(".dat"))
     t, _, U = dat.series("displacements", "MID")
     w = -U[:, :, 2].mean(axis=1)
