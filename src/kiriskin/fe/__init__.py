@@ -13,8 +13,10 @@ Layers (one module per concept; imports point one way)::
     mesh                 conforming S6 triangle meshes of convex polygons (own mesher)
     validation           strips and struts with closed-form answers (elastica, Euler)
     cell                 the periodic unit cell: panels, flaps, crease strips or ideal folds
+    layout               n x m sheets and tubes (cap strips on rigid caps), from the same pieces
     analysis             stretch (NLGEOM), buckling imperfection in two passes, dynamic fallback;
                          the observables and CSV columns of ``kiriskin simulate``
+    layout_run           sheets pulled at their end pivots, tubes between their caps; observables
     vtk                  VTU / PVD output for ParaView (meshio, the ``fab`` extra)
 
 Units: mm, N, MPa, as in :mod:`kiriskin.sim`. See ``docs/fe.md``.

@@ -173,7 +173,8 @@ def buckle_mode(cell: FECell, folder: Path, *, threads: int = 1, load: float = 1
 
 def _stretch_deck(cell: FECell, u_end: float, *, procedure: str, n_increments: int, planar: bool = False) -> str:
     d1 = cell.dummies[0]
-    cards = D.model_cards(cell.model) + _cards_bc(cell, planar)
+    # the stretch ramped over the step explicitly: a *DYNAMIC step may otherwise apply it at once
+    cards = D.model_cards(cell.model) + _cards_bc(cell, planar) + ["*AMPLITUDE, NAME=RAMP", "0., 0., 1., 1."]
     dt = 1.0 / n_increments
     if procedure == "static":
         cards += [f"*STEP, NLGEOM, INC={100 * n_increments}", "*STATIC",
@@ -182,7 +183,7 @@ def _stretch_deck(cell: FECell, u_end: float, *, procedure: str, n_increments: i
         T = 1.0
         cards += [f"*STEP, NLGEOM, INC={400 * n_increments}", "*DYNAMIC, ALPHA=-0.3",
                   f"{D.num(dt * T)}, {D.num(T)}, {D.num(dt * T * 1e-4)}, {D.num(dt * T)}"]
-    cards += ["*BOUNDARY"] + D.boundary([d1], 1, 1, u_end)
+    cards += ["*BOUNDARY, AMPLITUDE=RAMP"] + D.boundary([d1], 1, 1, u_end)
     cards += ["*NODE PRINT, NSET=DUMMY", "U", "*NODE PRINT, NSET=IMAGES", "RF", "*NODE PRINT, NSET=OBS", "U",
               "*NODE FILE, OUTPUT=2D", "U", "*END STEP"]
     return "\n".join(cards) + "\n"

@@ -129,7 +129,8 @@ def layout_deck(lay: FELayout, u_end: float, *, procedure: str = "static", n_inc
         held = lay.model.node_sets["cap_left" if lay.layout == "tube" else "left_pivots"]
         cards += D.boundary(held, 1, 1, u_left)
     cards += [f"*NODE PRINT, NSET={pset}, TOTALS=ONLY", "RF", f"*NODE PRINT, NSET={hset}, TOTALS=ONLY", "RF",
-              "*NODE PRINT, NSET=GRIP", "U", "*NODE PRINT, NSET=OBS", "U", "*EL PRINT, ELSET=EALL, TOTALS=ONLY", "ELSE", "*NODE FILE, OUTPUT=2D", "U", "*END STEP"]
+              "*NODE PRINT, NSET=GRIP", "U", "*NODE PRINT, NSET=OBS", "U", "*EL PRINT, ELSET=EALL, TOTALS=ONLY",
+              "ELSE", "*NODE FILE, OUTPUT=2D", "U", "*END STEP"]
     return "\n".join(cards) + "\n"
 
 

@@ -6,6 +6,8 @@
 * :func:`cantilever_linear` — the same strip, small load, linear: ``w = P L³ / (3 E I)``.
 * :func:`euler_strut` — the strip clamped at one end, compressed at the other (free end),
   ``*BUCKLE``: the first load factor is Euler's ``π² E I / (4 L²)``.
+* :func:`shallow_arch`, :func:`arch_run` — a clamped shallow arch of the strip pushed at its
+  crown: under a dead load it snaps through, the case of the ``*DYNAMIC`` quasi-static fallback.
 
 With Poisson's ratio 0 the strip is a beam (``E I = E b t³ / 12``, no anticlastic
 curvature), so the comparison is exact; with ν ≠ 0 a strip of width ``b`` lies between the
@@ -225,7 +227,8 @@ def arch_run(a: Arch, folder, *, load: float | None = None, crown_displacement: 
     scaled by ``mass_scale`` — the quasi-static use of dynamics: the arch's periods brought to a few
     hundredths of the step, so that the snap takes a hundred-odd increments and the numerical damping
     kills the motion after it within the step (ccx 2.20's ``*DAMPING, BETA=`` Rayleigh damping was
-    tried and made the same run fail with "increment size smaller than minimum" before the snap). ``hold``: the last fraction of the step keeps the full load (the ramp ends at
+    tried and made the same run fail with "increment size smaller than minimum" before the snap).
+    ``hold``: the last fraction of the step keeps the full load (the ramp ends at
     ``1 − hold``).
 
     Returns ``(time, crown deflection (downward, mm), crown force (N))`` of every converged increment;
@@ -245,7 +248,8 @@ def arch_run(a: Arch, folder, *, load: float | None = None, crown_displacement: 
     cards += ["*BOUNDARY"] + D.boundary(a.clamped, 1, 6) + ["*AMPLITUDE, NAME=RAMP", ramp]
     dt = 1.0 / increments
     if procedure == "static":
-        cards += [f"*STEP, NLGEOM, INC={100 * increments}", "*STATIC", f"{D.num(dt)}, 1.0, {D.num(dt * 1e-5)}, {D.num(dt)}"]
+        cards += [f"*STEP, NLGEOM, INC={100 * increments}", "*STATIC",
+                  f"{D.num(dt)}, 1.0, {D.num(dt * 1e-5)}, {D.num(dt)}"]
     elif procedure == "dynamic":
         cards += [f"*STEP, NLGEOM, INC={1000 * increments}", "*DYNAMIC, ALPHA=-0.3",
                   f"{D.num(dt)}, 1.0, {D.num(dt * 1e-6)}, {D.num(dt)}"]
