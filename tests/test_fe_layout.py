@@ -119,6 +119,15 @@ def test_tube_rigid_translation_strains_nothing(ccx, tmp_path):
                    **COARSE)
     assert np.abs(r.u[-1] - [0.5, 0, 0]).max() < 1e-9
     assert abs(r.obs.force[-1]) < 1e-9 and abs(r.obs.energy[-1]) < 1e-12
+    # the same deck again with reuse: read back, ccx not run (its log untouched); a changed deck reruns
+    log = tmp_path / "tube_static.log"
+    stamp = log.stat().st_mtime_ns
+    again = run_layout(catalogue.get("SN"), "tube", 1, 2, displacement=0.5, u_left=0.5, nlgeom=False,
+                       folder=tmp_path, reuse=True, **COARSE)
+    assert log.stat().st_mtime_ns == stamp and np.array_equal(again.u, r.u)
+    other = run_layout(catalogue.get("SN"), "tube", 1, 2, displacement=0.25, u_left=0.25, nlgeom=False,
+                       folder=tmp_path, reuse=True, **COARSE)
+    assert log.stat().st_mtime_ns != stamp and np.abs(other.u[-1] - [0.25, 0, 0]).max() < 1e-9
 
 
 def test_planar_sheet_pull_is_balanced_and_does_work_equal_to_its_energy(ccx, tmp_path):

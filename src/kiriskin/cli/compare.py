@@ -14,6 +14,8 @@ def register(sub) -> None:
                    help="tube cells along the axis and around (default 5 4)")
     p.add_argument("--displacement", type=float, default=20.0, metavar="MM",
                    help="tube: cap displacement the shell model is asked for (default 20)")
+    p.add_argument("--reuse", action="store_true",
+                   help="tube: read a finished shell run of the very same deck from --keep DIR instead of rerunning")
     p.add_argument("--timeout", type=float, default=None, metavar="S",
                    help="stop the shell run after S seconds and compare up to where it got")
     p.add_argument("--mesh", type=float, default=None, metavar="SIZE_MM", help="shell element size (mm)")
@@ -71,7 +73,7 @@ def _tube(args, out) -> int:
         c = compare_tube(d, n_axial=n, n_circ=m, displacement=args.displacement, n_increments=args.increments,
                          ridge_ratio=args.ridge_ratio, folder=keep, mesh_size=args.mesh or MESH_SIZE,
                          ideal_folds=args.ideal_folds, crease_width=args.crease or CREASE_WIDTH,
-                         procedure="static", timeout=args.timeout)
+                         procedure="static", timeout=args.timeout, reuse=args.reuse)
         fig = plot_tube(c, out / f"compare_{d.label()}_tube.png")
         rows += tube_rows(c)
         print(f"{d.label()}: figure {fig}; " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"

@@ -81,7 +81,7 @@ def run(args) -> int:
                    "stress_MPa": float(o.stress[-1]), "h": [float(v) for v in o.h[-1]],
                    "buckling_factors": [float(v) for v in getattr(r, "buckling_factors", ())], "layout": layout}
         if layout != "cell":
-            summary.update(displacement_mm=float(o.displacement[-1]), radial_mm=float(o.radial[-1]),
+            summary.update(displacement_mm=float(o.displacement[-1]), radial_mm=float(o.radial_mid[-1]),
                            cells=[r.cell.n, r.cell.m])
         out.append(summary)
         if not args.json:

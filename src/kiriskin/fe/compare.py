@@ -139,7 +139,7 @@ def compare_tube(design, *, n_axial: int = 5, n_circ: int = 4, displacement: flo
     hi = min(reach, float(np.max(bar.obs.displacement)))
     u = np.linspace(0.0, hi, 9)
     diff = {}
-    for name in ("force", "radial", "eps_y", "theta"):
+    for name in ("force", "radial_mid", "eps_y", "theta"):
         b = np.concatenate([[0.0], bar.obs.displacement]), np.concatenate([[getattr(bar.obs, name)[0]],
                                                                           getattr(bar.obs, name)])
         s = np.concatenate([[0.0], shell.obs.displacement]), np.concatenate([[getattr(shell.obs, name)[0]],
@@ -164,8 +164,8 @@ def plot_tube(c: TubeComparison, out: Path) -> Path:
     a1.set_xlabel("cap displacement (mm)")
     a1.set_ylabel("force (N)")
     a1.legend(fontsize=7)
-    a2.plot(b.displacement, b.radial, "o-", ms=3, label="bar-and-hinge")
-    a2.plot(s.displacement, s.radial, "s-", ms=3, label="shell")
+    a2.plot(b.displacement, b.radial_mid, "o-", ms=3, label="bar-and-hinge")
+    a2.plot(s.displacement, s.radial_mid, "s-", ms=3, label="shell")
     a2.set_xlabel("cap displacement (mm)")
     a2.set_ylabel("mid-section radial displacement (mm)")
     a2.legend(fontsize=7)
@@ -181,7 +181,7 @@ def plot_tube(c: TubeComparison, out: Path) -> Path:
 def tube_rows(c: TubeComparison) -> list[dict]:
     """At the largest common displacement: force and radial displacement of both models and their ratio."""
     b_f, s_f = c.diff["force"]
-    b_r, s_r = c.diff["radial"]
+    b_r, s_r = c.diff["radial_mid"]
     lay = c.shell.cell
     return [{"design": c.design, "cells": [lay.n, lay.m], "nodes": int(lay.model.n_nodes),
              "displacement_mm": float(c.displacement[-1]), "shell_completed": bool(c.shell.completed),

@@ -14,12 +14,12 @@ is ``*DYNAMIC`` (implicit, α = −0.3) over the same ramp, ``"auto"`` falls bac
 
 Observables per printed increment (:class:`LayoutObservations`): ``displacement`` of the
 grip (mm), ``force`` (N, the reaction sum), ``stress = force / (2 Lx t)`` as
-:func:`kiriskin.sim.analysis.observe`, ``eps_x = displacement / length``; ``radial`` the
+:func:`kiriskin.sim.analysis.observe`, ``eps_x = displacement / length``; ``radial_mid`` the
 mean change of the distance from the axis of the panel nodes of the two panel columns next
 to the tube's mid-plane (mm); ``theta`` the mean signed rigid-fit rotation of the skin panels
 about their normal; ``h`` the mean tip height of each hinge type along the normal at its pivot
 over ``Ly`` (1, 3) or ``Lx`` (2, 4); ``eps_y``: sheet, from the affine fit of the hinge
-pivots' in-plane positions; tube, ``radial / R`` (the circumferential strain at mid-length).
+pivots' in-plane positions; tube, ``radial_mid / R`` (the circumferential strain at mid-length).
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ class LayoutObservations:
     theta: np.ndarray
     theta_spread: np.ndarray
     h: np.ndarray  # (n, 4)
-    radial: np.ndarray  # tube: mid-section radial displacement (mm); nan for a sheet
+    radial_mid: np.ndarray  # tube: mid-section radial_mid displacement (mm); nan for a sheet
     distortion: np.ndarray
     energy: np.ndarray | None = None  # total strain energy (N mm) from ccx's ELSE
 
@@ -165,7 +165,7 @@ def observe_layout(lay: FELayout, U: np.ndarray, disp: np.ndarray, force: np.nda
     th, spread, dist = np.empty(n), np.empty(n), np.empty(n)
     h = np.empty((n, 4))
     ey = np.empty(n)
-    radial = np.full(n, np.nan)
+    radial_mid = np.full(n, np.nan)
     mid = mid_section_nodes(lay) if lay.layout == "tube" else None
     HN = lay.hinge_nodes
     nO = lay.normal[HN[:, 0]]
@@ -191,8 +191,8 @@ def observe_layout(lay: FELayout, U: np.ndarray, disp: np.ndarray, force: np.nda
                 for t in range(1, 5)]
         h[i] /= scale
         if mid is not None:
-            radial[i] = float(np.mean(np.linalg.norm(x[mid, 1:], axis=1) - np.linalg.norm(X0[mid, 1:], axis=1)))
-            ey[i] = radial[i] / R0
+            radial_mid[i] = float(np.mean(np.linalg.norm(x[mid, 1:], axis=1) - np.linalg.norm(X0[mid, 1:], axis=1)))
+            ey[i] = radial_mid[i] / R0
         else:  # affine fit of the pivots: x_i = F X_i + c
             P0 = lay.flat[HN[:, 0], :2]
             P1 = x[HN[:, 0], :2]
@@ -202,22 +202,35 @@ def observe_layout(lay: FELayout, U: np.ndarray, disp: np.ndarray, force: np.nda
     length = lay.length
     ex = disp / length
     stress = force / (2 * lay.Lx * lay.thickness)  # as kiriskin.sim.analysis.observe, every layout
-    return LayoutObservations(np.arange(n), time, disp, force, force_left, stress, ex, ey, th, spread, h, radial,
+    return LayoutObservations(np.arange(n), time, disp, force, force_left, stress, ex, ey, th, spread, h, radial_mid,
                               dist)
+
+
+def _same_run(folder: Path, job: str, deck: str) -> bool:
+    """``folder`` holds a finished, successful ccx run of exactly ``deck``."""
+    from kiriskin.fe.runner import failure
+
+    paths = [folder / f"{job}{ext}" for ext in (".inp", ".dat", ".frd", ".log")]
+    if not all(p.exists() for p in paths) or paths[0].read_text(encoding="ascii", errors="replace") != deck:
+        return False
+    text = paths[3].read_text(errors="replace")
+    return "Job finished" in text and failure(text, 0) is None
 
 
 def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displacement: float | None = None,
                eps_end: float | None = None, n_increments: int = 20,
                procedure: Literal["static", "dynamic", "auto"] = "auto", folder: str | Path | None = None,
                threads: int = 1, progress: bool | None = None, u_left: float | None = None,
-               nlgeom: bool = True, planar: bool = False, timeout: float | None = None,
+               nlgeom: bool = True, planar: bool = False, timeout: float | None = None, reuse: bool = False,
                **layout_options) -> LayoutResult:
     """Pull a sheet or tube shell model of ``design`` between its grips (see the module docstring).
 
     ``displacement`` (mm) of the right grip; or ``eps_end`` (its fraction of the grips' flat
     distance); default: the closed-form εx at 0.95 θ* (tubes: 20 mm, the bar-and-hinge tube's).
     ``u_left`` moves the left grip too (a rigid translation check); ``nlgeom``, ``planar``: see
-    :func:`layout_deck`; ``timeout`` (s) stops a ccx run (what converged is kept). ``layout_options`` go to
+    :func:`layout_deck`; ``timeout`` (s) stops a ccx run (what converged is kept). ``reuse``: when
+    ``folder`` already holds a completed run of the very same deck (identical ``.inp`` text, its
+    ``.dat`` and ``.frd``, a log without failure), read it instead of running ccx again. ``layout_options`` go to
     :func:`kiriskin.fe.layout.build_layout`.
     """
     from kiriskin.sim.analysis import closed_form, default_theta_end
@@ -250,10 +263,14 @@ def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displace
         failed, message = None, ""
         for proc in procs:
             job = f"{layout}_{proc}"
+            deck = layout_deck(lay, displacement, procedure=proc, n_increments=n_increments, u_left=u_left,
+                               nlgeom=nlgeom, planar=planar)
+            if reuse and _same_run(folder, job, deck):
+                log.info("reusing the ccx results of %s in %s", job, folder)
+                failed = None
+                break
             try:
-                run(layout_deck(lay, displacement, procedure=proc, n_increments=n_increments, u_left=u_left,
-                                nlgeom=nlgeom, planar=planar),
-                    folder, job=job, threads=threads, progress=progress, timeout=timeout)
+                run(deck, folder, job=job, threads=threads, progress=progress, timeout=timeout)
                 failed = None
                 break
             except CalculixError as exc:
