@@ -285,7 +285,7 @@ def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displace
             if not ok:
                 raise failed
         dat = read_dat(dat_path)
-        _, pset, hset = ["", *grip_cards(lay)[2]]
+        pset, hset = grip_cards(lay)[2]
         t, _, Ug = dat.series("displacements", "GRIP")
         _, _, Fp = dat.series("total force", pset)
         _, _, Fh = dat.series("total force", hset)
