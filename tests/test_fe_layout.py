@@ -137,3 +137,14 @@ def test_planar_sheet_pull_is_balanced_and_does_work_equal_to_its_energy(ccx, tm
     F = o.force[-1]
     assert F > 0 and o.force_left[-1] == pytest.approx(-F, rel=BALANCE_TOL)
     assert o.energy[-1] == pytest.approx(0.5 * F * 0.02, rel=ENERGY_TOL)
+
+
+def test_tube_without_panels_is_circular_and_thin():
+    from kiriskin.sim.calibration import PETG_NO_PANELS
+
+    lay = build_layout(catalogue.get("SN"), "tube", 1, 2, preset=PETG_NO_PANELS, **COARSE)
+    r = np.linalg.norm(lay.flat[:, 1:], axis=1)
+    assert np.abs(r - lay.radius).max() < 1e-9 * lay.radius  # every node on the circle
+    assert lay.radius == pytest.approx(2 * 2 * lay.Ly / (2 * np.pi))  # of the sheet's circumference
+    assert {s.thickness for s in lay.model.sections} == {PETG_NO_PANELS.substrate}
+    assert _components(lay.model) == 1 and lay.merged > 0
