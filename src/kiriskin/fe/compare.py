@@ -171,8 +171,7 @@ def plot_tube(c: TubeComparison, out: Path) -> Path:
     lay = c.shell.cell
     fig.suptitle(f"{c.design}: {lay.n} x {lay.m} tube, bar-and-hinge vs shell")
     f = Path(out)
-    with atomic_path(f) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    save_figure(fig, f, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return f
 
