@@ -27,6 +27,13 @@ def register(sub) -> None:
     g.add_argument("--cell", action="store_true", help="periodic unit cell pulled along x")
     g.add_argument("--sheet", nargs=2, type=int, metavar=("N", "M"), help="finite sheet of N x M cells")
     g.add_argument("--tube", action="store_true", help="tube of --axial x --circ cells between rigid caps")
+    g.add_argument("--paper-tubes", action="store_true",
+                   help="the paper's eight tubes (SN, SP, AN, AP with and without panels, --axial x --circ, to "
+                        "--displacement) into --out: a CSV per tube (a tube whose files exist is not run again), "
+                        "the jaggedness table paper_tubes.csv/.json and the figure paper_tubes_fig8.png (Fig. 8)")
+    p.add_argument("--out", default="out/paper", help="--paper-tubes: output folder (default out/paper)")
+    p.add_argument("--designs", default=None,
+                   help="--paper-tubes: comma-separated designs (default SN,SP,AN,AP)")
     p.add_argument("--axial", type=int, default=5, help="tube: cells along the axis (default 5)")
     p.add_argument("--circ", type=int, default=4, help="tube: cells around (default 4, octagonal section)")
     p.add_argument("--no-panels", action="store_true",
@@ -82,10 +89,43 @@ def run(args) -> int:
         return _run_model(args)
     if args.merlin is not None:
         return _run_merlin(args)
+    if args.paper_tubes:
+        return _run_paper_tubes(args)
     if args.design is None or not (args.cell or args.sheet or args.tube):
         raise DesignError("simulate needs a DESIGN and one of --cell, --sheet N M, --tube "
                           "(or --model FILE.json, --merlin FILE.m)")
     return _run_design(args)
+
+
+def _run_paper_tubes(args) -> int:
+    from kiriskin.errors import DesignError
+    from kiriskin.sim.paper import PAPER_DESIGNS, claim, run_paper_tubes
+
+    if args.design is not None:
+        raise DesignError(f"--paper-tubes runs the paper's designs: give no DESIGN, got {args.design!r}")
+    designs = PAPER_DESIGNS if args.designs is None else tuple(x.strip() for x in args.designs.split(",") if x.strip())
+
+    def on_tube(rec, reused):
+        m = rec.meta
+        how = "completed" if m["completed"] else f"stopped: {m['message']}"
+        print(f"{rec.name}: {m['reached_mm']:.2f} mm of {m['target_mm']:g} ({how}); {m['increments']} increments, "
+              f"{m['jumps']} jumps, {m['seconds']:.1f} s{' (files reused)' if reused else ''}", flush=True)
+
+    files = run_paper_tubes(args.out, designs=designs, n_axial=args.axial, n_circ=args.circ,
+                            displacement=args.displacement, n_increments=args.increments, on_tube=on_tube)
+    import json
+
+    table = json.loads(next(f for f in files if f.name == "paper_tubes.json").read_text(encoding="utf-8"))
+    for r in table["tubes"]:
+        print(f"  {r['tube']:20s} drops {r['drops']:3d} ({r['drops_per_mm']:.3g} per mm, > {r['threshold']:.0%} of "
+              f"the running max force), max force {r['max_force_N']:.4g} N")
+    c = claim(table["tubes"])
+    if c["non_auxetic_more_jagged"] is not None:
+        print(f"non-auxetic tubes without panels: {c['non_auxetic_no_panels_drops_per_mm']:.3g} drops per mm; "
+              f"auxetic: {c['auxetic_no_panels_drops_per_mm']:.3g} -> non-auxetic more jagged: "
+              f"{c['non_auxetic_more_jagged']}")
+    print(f"wrote {len(files)} files into {args.out}/")
+    return 0
 
 
 def _run_model(args) -> int:

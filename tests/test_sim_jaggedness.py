@@ -1,0 +1,93 @@
+"""The jaggedness measure (force drops above a threshold per mm) and the paper's tube set."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from kiriskin.errors import AnalysisError
+from kiriskin.sim.jaggedness import DROP_THRESHOLD, force_drops
+
+
+def _sawtooth(n_teeth: int, fall: float, samples_per_tooth: int, length: float = 10.0, slope: float = 1.0):
+    """A rising force with ``n_teeth`` drops, each falling by ``fall`` of the force at its peak over a few
+    samples: the exact number of drops is known (the independent route)."""
+    d = np.linspace(0.0, length, n_teeth * samples_per_tooth + 1)
+    trend = 1.0 + slope * d  # N, rises
+    phase = (d / length * n_teeth) % 1.0
+    # within a tooth: rises for 80 % of it, falls linearly by `fall` (relative) over the last 20 %
+    shape = np.where(phase < 0.8, 1.0, 1.0 - fall * (phase - 0.8) / 0.2)
+    return d, trend * shape
+
+
+@pytest.mark.parametrize("samples", [10, 25, 100])
+def test_sawtooth_drops_are_counted_once_at_any_sampling(samples):
+    d, f = _sawtooth(7, 0.3, samples)
+    j = force_drops(d, f)
+    # the last tooth's fall ends with the curve: it counts too
+    assert j.count == 7
+    assert j.per_mm == pytest.approx(7 / 10.0)
+    # a coarse sampling sees only part of each fall (the trough between two samples), never more
+    assert np.all(j.relative > 0.05) and np.all(j.relative <= 0.3 + 1e-12)
+
+
+def test_monotone_curves_and_small_wiggles_have_no_drops():
+    d = np.linspace(0, 20, 400)
+    assert force_drops(d, np.exp(0.2 * d)).count == 0
+    wiggly = (1 + d) * (1 + 0.4 * DROP_THRESHOLD * np.sin(7 * d))  # falls of < the threshold
+    assert force_drops(d, wiggly).count == 0
+    # the same wiggles 5 times larger are drops
+    assert force_drops(d, (1 + d) * (1 + 2.0 * DROP_THRESHOLD * np.sin(7 * d))).count > 0
+
+
+def test_threshold_and_floor_select_the_major_drops():
+    d, f = _sawtooth(5, 0.15, 20, slope=0.0)  # falls of 15 % (sampled: 11 %) on a flat trend
+    assert force_drops(d, f, threshold=0.02).count == 5
+    assert force_drops(d, f, threshold=0.3).count == 0
+    assert force_drops(d, f, threshold=0.02, floor=100.0).count == 0
+
+
+@pytest.mark.parametrize("kw", [dict(threshold=0.0), dict(threshold=1.0), dict(threshold=float("nan")),
+                                dict(floor=-1.0)])
+def test_bad_options_are_refused(kw):
+    with pytest.raises(AnalysisError, match=next(iter(kw))):
+        force_drops([0, 1], [0, 1], **kw)
+
+
+def test_lengths_must_agree():
+    with pytest.raises(AnalysisError, match="force"):
+        force_drops([0, 1, 2], [0, 1])
+
+
+def test_paper_tube_set_with_panels_is_smooth_and_resumes(tmp_path):
+    """Two tubes with panels (smooth: no drops), their files, the table and the figure; run again,
+    the files are reused (no tube is run), and a tube with only a partial CSV is run."""
+    from kiriskin.sim.paper import run_paper_tubes, tube_name
+
+    kw = dict(designs=("SN", "AN"), panels=(True,), n_axial=2, displacement=2.0, n_increments=5)
+    seen = []
+    files = run_paper_tubes(tmp_path, on_tube=lambda r, reused: seen.append((r.name, reused)), **kw)
+    assert seen == [(tube_name("SN", True), False), (tube_name("AN", True), False)]
+    assert all(f.exists() for f in files)
+    table = json.loads((tmp_path / "paper_tubes.json").read_text())
+    rows = {r["tube"]: r for r in table["tubes"]}
+    assert set(rows) == {"tube_SN_panels", "tube_AN_panels"}
+    for r in rows.values():
+        assert r["drops"] == 0 and r["reached_mm"] > 0
+    assert table["claim"]["non_auxetic_more_jagged"] is None  # no thin tube in this set
+    csv_before = (tmp_path / "tube_SN_panels.csv").read_bytes()
+    seen.clear()
+    (tmp_path / "tube_AN_panels.json").unlink()  # as if that run had been interrupted
+    run_paper_tubes(tmp_path, on_tube=lambda r, reused: seen.append((r.name, reused)), **kw)
+    assert seen == [(tube_name("SN", True), True), (tube_name("AN", True), False)]
+    assert (tmp_path / "tube_SN_panels.csv").read_bytes() == csv_before
+    assert (tmp_path / "paper_tubes_fig8.png").stat().st_size > 10_000
+
+
+def test_paper_tubes_cli_refuses_a_design(capsys):
+    from kiriskin.cli import main
+
+    assert main(["simulate", "SN", "--paper-tubes"]) != 0
+    assert "--paper-tubes" in capsys.readouterr().err
