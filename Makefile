@@ -10,7 +10,7 @@ MINSTAMP = $(MINVENV)/.installed
 MINTESTS = tests/test_maps_store.py tests/test_maps_cli.py tests/test_fab_mesh.py tests/test_fab_cli.py \
            tests/test_fab_layout.py tests/test_sim_io.py tests/test_outputs.py
 
-.PHONY: demo test test-min venv bench clean
+.PHONY: demo paper test test-min venv bench clean
 
 # the test extra is BSD-only; CI also installs the GPL cholmod extra to exercise CHOLMOD
 $(STAMP): pyproject.toml
@@ -30,6 +30,11 @@ venv: $(STAMP)
 
 demo: $(STAMP)
 	$(VENV)/bin/kiriskin demo --out out
+
+# the paper's eight 5 x 4 tubes to 2 cm (Fig. 8) with their jaggedness; too long for the demo.
+# Resumable: a tube whose CSV and JSON exist in out/paper is not run again.
+paper: $(STAMP)
+	$(VENV)/bin/kiriskin simulate --paper-tubes --out out/paper
 
 test: $(STAMP) test-min
 	$(PY) -m pytest -q

@@ -17,6 +17,14 @@
   size): time, increments, iterations per increment, jumps; and one Newton iteration on the
   tangent of its first increment (indefinite) for each route of :data:`ROUTES`.
 
+* the paper's 5 × 4 SN tube *without* panels (``PETG_NO_PANELS``: plate mesh, circular section,
+  jumps past limit points) to 20 mm (target < 5 min) by the present stepping, against the previous
+  one (Newton iterations of a failing increment run to ``max_iter``: ``give_up=False``) in the same
+  run — to ``--baseline-mm`` (default 2 mm) only, as the previous stepping takes about 40 minutes to
+  20 mm: both are compared per mm over that first part, and ``--skip-baseline`` leaves it out. Each
+  prints its time, increments, jumps, evaluations and factorisations (machine-independent) and the
+  jaggedness (:func:`kiriskin.sim.jaggedness.force_drops`). ``--thin-only`` runs only this.
+
 ``--sheets-only`` prints only that table, ``--fold-only`` only the fold; ``--reps N`` sets the
 repetitions (median shown).
 """
@@ -207,13 +215,70 @@ def report_fold(n: int = 40, reps: int = 3) -> None:
     print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
+def thin_tube_run(displacement: float, *, give_up: bool, n_increments: int = 80) -> dict:
+    """The 5 × 4 SN tube without panels to ``displacement`` (mm): time, counts and jaggedness."""
+    from kiriskin.sim import analysis
+    from kiriskin.sim.calibration import PETG_NO_PANELS
+    from kiriskin.sim.jaggedness import force_drops
+
+    counts = {"evaluate": 0, "factorize": 0}
+    ev0, fa0 = Problem.evaluate, Problem.factorize
+
+    def ev(self, *a, **k):
+        counts["evaluate"] += 1
+        return ev0(self, *a, **k)
+
+    def fa(self, *a, **k):
+        counts["factorize"] += 1
+        return fa0(self, *a, **k)
+
+    orig = analysis.solve_newton
+    Problem.evaluate, Problem.factorize = ev, fa
+    analysis.solve_newton = lambda *a, **k: orig(*a, **{**k, "give_up": give_up})
+    try:
+        t = time.perf_counter()
+        r = run_tube(catalogue.get("SN"), n_axial=5, n_circ=4, preset=PETG_NO_PANELS, displacement=displacement,
+                     n_increments=max(1, round(n_increments * min(displacement, 20.0) / 20.0)))
+        dt = time.perf_counter() - t
+    finally:
+        Problem.evaluate, Problem.factorize = ev0, fa0
+        analysis.solve_newton = orig
+    o = r.obs
+    return dict(time=dt, reached=float(o.displacement[-1]), completed=r.path.completed, message=r.path.message,
+                increments=r.path.n - 1, jumps=len(o.jumps), drops=force_drops(o.displacement, o.force), **counts)
+
+
+def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False) -> None:
+    print(f"5 x 4 SN tube without panels (petg-no-panels), load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
+    runs = [("present (give_up)", 20.0, True)]
+    if not skip_baseline:
+        runs += [("present (give_up)", baseline_mm, True), ("previous (max_iter)", baseline_mm, False)]
+    for label, mm, gu in runs:
+        r = thin_tube_run(mm, give_up=gu)
+        j = r["drops"]
+        print(f"  {label:20s} to {mm:g} mm: reached {r['reached']:.3f} mm ({'completed' if r['completed'] else r['message']}), "
+              f"{r['time']:.1f} s ({r['time'] / max(r['reached'], 1e-9):.1f} s/mm; target to 20 mm < 300 s), "
+              f"{r['increments']} increments, {r['jumps']} jumps, {r['evaluate']} evaluations, "
+              f"{r['factorize']} factorisations; {j.count} drops > {j.threshold:.0%} ({j.per_mm:.2f} per mm)")
+    print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sheets-only", action="store_true", help="only the per-iteration table of the sheets")
     ap.add_argument("--fold-only", action="store_true", help="only the Miura fold")
     ap.add_argument("--fold", type=int, default=40, help="size n of the n x n Miura fold (default 40)")
     ap.add_argument("--reps", type=int, default=7, help="repetitions of each timing (the median is shown)")
+    ap.add_argument("--thin-only", action="store_true", help="only the 5 x 4 tube without panels")
+    ap.add_argument("--skip-baseline", action="store_true",
+                    help="thin tube: leave out the previous stepping (it takes ~40 min to 20 mm)")
+    ap.add_argument("--baseline-mm", type=float, default=2.0,
+                    help="thin tube: displacement (mm) to which both steppings are compared (default 2)")
     args = ap.parse_args(argv)
+    if args.thin_only:
+        report_thin_tube(args.baseline_mm, args.skip_baseline)
+        return
     if args.reps < 1:
         ap.error(f"--reps must be >= 1, got {args.reps}")
     if args.fold_only:
@@ -248,6 +313,7 @@ def main(argv=None) -> None:
           f"max mid-section bulge {o.radial_mid[soft].max():.2f} mm; force at 20 mm {o.force[-1]:.1f} N")
     report_sheets(reps=args.reps)
     report_fold(args.fold, reps=min(args.reps, 3))
+    report_thin_tube(args.baseline_mm, args.skip_baseline)
 
 
 if __name__ == "__main__":

@@ -46,6 +46,10 @@ ROUNDOFF: float = 1e-10
 STAGNATION: float = 1e-4
 #: Largest nodal move of one :func:`relax` step, in median bar lengths.
 RELAX_MAX_MOVE: float = 0.25
+#: ``give_up``: an increment whose residual grows past this multiple of its first one is diverging.
+DIVERGED: float = 1e3
+#: ``give_up``: an increment whose residual is not below its first one after this many iterations is not converging.
+NO_PROGRESS_ITER: int = 8
 
 
 def converged_step(dq_norm: float, prev: float, q: np.ndarray, q_start: np.ndarray, tol: Tolerances,
@@ -72,15 +76,26 @@ _floors = solver_floors  # the old private name
 
 
 def correct(problem: Problem, q: np.ndarray, lam: float, q_start: np.ndarray, *, max_iter: int,
-            tol: Tolerances, floors: tuple[float, float]):
-    """Newton iterations at fixed λ from ``q``; returns ``(q, evaluation, iterations)`` or raises."""
+            tol: Tolerances, floors: tuple[float, float], give_up: bool = False):
+    """Newton iterations at fixed λ from ``q``; returns ``(q, evaluation, iterations)`` or raises.
+
+    ``give_up``: raise as soon as the iterations diverge (the residual above :data:`DIVERGED` times
+    the first) or make no progress (not below the first after :data:`NO_PROGRESS_ITER`
+    iterations) instead of after ``max_iter``: an increment that ends in a jump need not spend
+    ``max_iter`` iterations to find out."""
     ffloor, lfloor = floors
     dq_norm = prev = np.inf
+    r_first = np.inf
     for it in range(max_iter + 1):
         ev = problem.evaluate(q, lam)
         rn = float(np.linalg.norm(ev.residual))
         if not np.isfinite(rn):
             raise SolverError(f"non-finite residual at lambda={lam:.6g}")
+        if it == 0:
+            r_first = rn
+        elif give_up and (rn > DIVERGED * r_first or (it >= NO_PROGRESS_ITER and rn > r_first)):
+            raise SolverError(f"Newton {'diverged' if rn > DIVERGED * r_first else 'made no progress'} in {it} "
+                              f"iterations at lambda={lam:.6g} (|R| = {rn:.3e}, first {r_first:.3e})")
         ok_r = rn <= max(tol.force * ev.force_scale, ffloor)
         if ok_r and (it == 0 and rn == 0.0 or converged_step(dq_norm, prev, q, q_start, tol, lfloor)):
             return q, ev, it
@@ -163,14 +178,15 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
 def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: float = 0.0,
                  q0: np.ndarray | None = None, max_iter: int = 25, tol: Tolerances = Tolerances(),
                  grow: float = 1.5, max_cuts: int = 12, stop=None, snap: bool = False,
-                 snap_after: int = 4, fast_iter: int = 4, on_increment=None) -> Path:
+                 snap_after: int = 4, fast_iter: int = 4, on_increment=None, give_up: bool = False) -> Path:
     """Follow the equilibrium path from ``λ0`` to ``λ_end`` with Newton's method.
 
     ``stop(z, lam) -> bool`` ends the path early (after recording that increment).
     ``snap``: once an increment has been cut ``snap_after`` times, look for the
     equilibrium at its end by descent on the potential (:func:`relax`) — the jump a
     displacement-controlled test makes past a limit point (the force drops); such
-    increments are listed in ``Path.jumps``.
+    increments are listed in ``Path.jumps``. ``give_up``: an increment's Newton iterations stop
+    as soon as they diverge or make no progress (:func:`correct`), not after ``max_iter``.
     ``fast_iter``: an increment that converged in at most this many iterations lets the next
     grow by ``grow`` (up to 4 nominal increments). Newton converges only linearly (ratio about
     1/4 an iteration) on the super-linear bending law near a flat panel, so a sheet of flat
@@ -196,7 +212,7 @@ def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: f
         try:
             dq_pred = problem.factorize(ev.tangent).solve(ev.dR_dlam * step)
             q_new, ev_new, its = correct(problem, q + dq_pred, lam + step, q, max_iter=max_iter,
-                                         tol=tol, floors=floors)
+                                         tol=tol, floors=floors, give_up=give_up)
         except SolverError as exc:
             # creeping towards a limit point: successes with ever smaller steps count as cuts too
             tiny = abs(dlam) <= abs(nominal) * 0.5 ** snap_after
