@@ -91,3 +91,26 @@ def test_paper_tubes_cli_refuses_a_design(capsys):
 
     assert main(["simulate", "SN", "--paper-tubes"]) != 0
     assert "--paper-tubes" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_thin_tubes_are_jagged_and_their_major_drops_do_not_depend_on_the_increment():
+    """Paper Section 5.1 and Fig. 8: the tubes without panels (thin circular skins) have force drops,
+    the same tube with panels none; the number of major drops is the same (± 20 %, and ± 1) with
+    twice the increments. 2 × 4 tubes to 1 mm (the 5 × 4 ones take minutes each: the benchmark and
+    ``make paper`` run those)."""
+    from kiriskin import catalogue
+    from kiriskin.sim.analysis import run_tube
+    from kiriskin.sim.calibration import PETG_NO_PANELS
+
+    kw = dict(n_axial=2, n_circ=4, displacement=1.0)
+    counts = {}
+    for name in ("SN", "SP"):
+        o = run_tube(catalogue.get(name), preset=PETG_NO_PANELS, n_increments=10, **kw).obs
+        counts[name] = force_drops(o.displacement, o.force).count
+        assert counts[name] > 0, name
+    fine = run_tube(catalogue.get("SN"), preset=PETG_NO_PANELS, n_increments=20, **kw).obs
+    n_fine = force_drops(fine.displacement, fine.force).count
+    assert abs(n_fine - counts["SN"]) <= max(1, 0.2 * counts["SN"]), (counts["SN"], n_fine)
+    smooth = run_tube(catalogue.get("SN"), n_increments=10, **kw).obs
+    assert force_drops(smooth.displacement, smooth.force).count == 0

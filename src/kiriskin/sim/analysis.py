@@ -258,7 +258,8 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
     ``displacement`` is reached or after ``8 · n_increments`` increments. ``snap``
     (Newton only) lets an increment that cannot be followed continuously jump to the
     equilibrium found by descent on the energy (:func:`kiriskin.sim.newton.relax`), as a
-    displacement-controlled test does past a limit point. ``noise``: a random
+    displacement-controlled test does past a limit point; an increment whose Newton iterations
+    diverge is then given up at once (``give_up``, :func:`kiriskin.sim.newton.solve_newton`). ``noise``: a random
     out-of-plane imperfection (mm rms, :func:`kiriskin.sim.kirigami.build`); ``subdivide``
     meshes panels and flaps as plates, ``section`` the tube's cross-section (see there).
     ``snap``, ``subdivide``, ``section`` (and ``fold_k``, ``ridge_ratio``) left ``None``
@@ -277,7 +278,9 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
     problem = Problem.build(km.model, km.bcs + (B.Prescribed(np.array([cap]), "x", 1.0),))
     cb = _streamer(km, problem, on_increment, lambda p: p.reaction, lambda p: p.lam)
     if control == "displacement":
-        path = solve_newton(problem, displacement, n_steps=n_increments, snap=snap, on_increment=cb)
+        # with jumps, an increment that diverges is given up at once (not after max_iter): most of a
+        # thin skin's time went to such increments before each jump (docs/simulator.md)
+        path = solve_newton(problem, displacement, n_steps=n_increments, snap=snap, give_up=snap, on_increment=cb)
     else:
         path = solve_mgdcm(problem, lam_bar=displacement / n_increments, n_steps=8 * n_increments,
                            stop=lambda z, lam: lam >= displacement, on_increment=cb)

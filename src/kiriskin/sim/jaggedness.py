@@ -11,10 +11,10 @@ on the increment size beyond the drops the increments resolve.
 
 Default threshold: :data:`DROP_THRESHOLD` = 2 % of the running maximum. The tubes with stiff
 panels follow the mechanism with a force that rises monotonically up to round-off of the solver
-(relative force tolerance 1e-6) — far below 2 %; the thin skins' snaps fall by 5 % to 70 % of
-the force they carried (``docs/simulator.md``); and 2 % of the 0.3–50 N the paper's tubes carry
-is 6 mN to 1 N, above a 100 N load cell's resolution (about 0.05 % of its range, 0.05 N) for all
-but the first millimetres. ``floor`` (N) drops smaller falls than that absolutely.
+(relative force tolerance 1e-8) — far below 2 %; the thin skin's first snap falls from 0.71 N
+to 0.23 N (68 %, ``docs/simulator.md``); and 2 % of the 0.3–50 N the 5 × 4 thin tube carries is
+6 mN to 1 N, at or above a typical 100 N load cell's resolution (an assumed 0.05 % of its range,
+0.05 N; the paper states none) past the first millimetres. ``floor`` (N) drops smaller falls than that absolutely.
 
 >>> import numpy as np
 >>> d = np.linspace(0.0, 4.0, 9)
