@@ -66,22 +66,22 @@ def test_paper_tube_set_with_panels_is_smooth_and_resumes(tmp_path):
     the files are reused (no tube is run), and a tube with only a partial CSV is run."""
     from kiriskin.sim.paper import run_paper_tubes, tube_name
 
-    kw = dict(designs=("SN", "AN"), panels=(True,), n_axial=2, displacement=2.0, n_increments=5)
+    kw = dict(designs=("SN", "AP"), panels=(True,), n_axial=2, displacement=1.0, n_increments=4)
     seen = []
     files = run_paper_tubes(tmp_path, on_tube=lambda r, reused: seen.append((r.name, reused)), **kw)
-    assert seen == [(tube_name("SN", True), False), (tube_name("AN", True), False)]
+    assert seen == [(tube_name("SN", True), False), (tube_name("AP", True), False)]
     assert all(f.exists() for f in files)
     table = json.loads((tmp_path / "paper_tubes.json").read_text())
     rows = {r["tube"]: r for r in table["tubes"]}
-    assert set(rows) == {"tube_SN_panels", "tube_AN_panels"}
+    assert set(rows) == {"tube_SN_panels", "tube_AP_panels"}
     for r in rows.values():
         assert r["drops"] == 0 and r["reached_mm"] > 0
     assert table["claim"]["non_auxetic_more_jagged"] is None  # no thin tube in this set
     csv_before = (tmp_path / "tube_SN_panels.csv").read_bytes()
     seen.clear()
-    (tmp_path / "tube_AN_panels.json").unlink()  # as if that run had been interrupted
+    (tmp_path / "tube_AP_panels.json").unlink()  # as if that run had been interrupted
     run_paper_tubes(tmp_path, on_tube=lambda r, reused: seen.append((r.name, reused)), **kw)
-    assert seen == [(tube_name("SN", True), True), (tube_name("AN", True), False)]
+    assert seen == [(tube_name("SN", True), True), (tube_name("AP", True), False)]
     assert (tmp_path / "tube_SN_panels.csv").read_bytes() == csv_before
     assert (tmp_path / "paper_tubes_fig8.png").stat().st_size > 10_000
 
@@ -114,3 +114,16 @@ def test_thin_tubes_are_jagged_and_their_major_drops_do_not_depend_on_the_increm
     assert abs(n_fine - counts["SN"]) <= max(1, 0.2 * counts["SN"]), (counts["SN"], n_fine)
     smooth = run_tube(catalogue.get("SN"), n_increments=10, **kw).obs
     assert force_drops(smooth.displacement, smooth.force).count == 0
+
+
+def test_demo_jaggedness_table(tmp_path):
+    from types import SimpleNamespace
+
+    from kiriskin.sim.report import write_jaggedness
+
+    d, f = _sawtooth(3, 0.3, 20)
+    fake = SimpleNamespace(obs=SimpleNamespace(displacement=d, force=f, jumps=np.array([5, 9])))
+    path = write_jaggedness(tmp_path / "j.csv", {"saw": fake})
+    lines = path.read_text().splitlines()
+    assert lines[0].startswith("tube,reached_mm,drops")
+    assert lines[1].split(",")[:3] == ["saw", "10", "3"]

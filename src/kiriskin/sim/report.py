@@ -314,4 +314,20 @@ def demo_step(out_dir: Path) -> list[Path]:
     log.info("tube SN without panels: %d increments, %d jumps", thin.path.n, len(thin.obs.jumps))
     files.append(write_csv(out / "tube_SN_no_panels.csv", thin))
     files += plot_tube({"SN 3x4, panels": tube, "SN 2x4, no panels": thin}, out)
+    files.append(write_jaggedness(out / "tube_jaggedness.csv", {"SN 3x4 panels": tube, "SN 2x4 no panels": thin}))
     return files
+
+
+def write_jaggedness(path, results: dict[str, Result]) -> Path:
+    """A CSV of the force drops (:func:`kiriskin.sim.jaggedness.force_drops`, default threshold) of tube runs."""
+    from kiriskin.sim.jaggedness import force_drops
+
+    with atomic_open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(["tube", "reached_mm", "drops", "drops_per_mm", "threshold", "jumps", "max_force_N"])
+        for name, r in results.items():
+            o = r.obs
+            j = force_drops(o.displacement, o.force)
+            w.writerow([name, f"{o.displacement[-1]:.6g}", j.count, f"{j.per_mm:.6g}", j.threshold, len(o.jumps),
+                        f"{o.force.max():.6g}"])
+    return Path(path)
