@@ -1,0 +1,42 @@
+"""npm packages the tests need (the Khronos glTF validator, FOLD's own library): installed with
+``npm install --prefix`` into pytest's cache directory (once per clean machine), run by small node
+scripts the tests write. Skipped with the reason only when node or npm is absent."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+#: the npm packages and the versions the tests were written against
+PINNED = {"gltf-validator": "2.0.0-dev.3.10", "fold": "0.12.0"}
+
+
+def npm_prefix(config, package: str) -> Path:
+    """A folder whose ``node_modules`` holds ``package`` at its pinned version (installing it once)."""
+    node, npm = shutil.which("node"), shutil.which("npm")
+    if node is None or npm is None:
+        pytest.skip(f"node/npm are not installed: cannot run the npm package {package!r}")
+    version = PINNED[package]
+    prefix = Path(config.cache.mkdir(f"npm-{package}-{version}"))
+    manifest = prefix / "node_modules" / package / "package.json"
+    if manifest.is_file() and json.loads(manifest.read_text()).get("version") == version:
+        return prefix
+    proc = subprocess.run([npm, "install", "--prefix", str(prefix), "--no-audit", "--no-fund",
+                           f"{package}@{version}"], capture_output=True, text=True, timeout=600)
+    if proc.returncode != 0 or not manifest.is_file():
+        pytest.fail(f"npm install {package}@{version} failed (exit {proc.returncode}): {proc.stderr[-500:]}")
+    return prefix
+
+
+def run_node(prefix: Path, script: str, *args: str, timeout: float = 300) -> dict:
+    """Run a node ``script`` (text) with ``prefix/node_modules`` resolvable; its stdout is one JSON value."""
+    path = prefix / "kiriskin_check.js"
+    path.write_text(script)
+    proc = subprocess.run([shutil.which("node"), str(path), *args], capture_output=True, text=True,
+                          timeout=timeout, cwd=prefix)
+    assert proc.returncode == 0, f"node {path.name} failed (exit {proc.returncode}): {proc.stderr[-2000:]}"
+    return json.loads(proc.stdout)
