@@ -1,6 +1,6 @@
 """FOLD and Origami Simulator SVG export, checked against the FOLD specification's keys and
-rules (no maintained FOLD reader is published on PyPI; the npm ``fold`` package is not in the
-registry index this project can reach) and against an independent fold-angle route."""
+rules and against an independent fold-angle route (no maintained FOLD reader is published on
+PyPI; FOLD's own JavaScript library, npm ``fold``, reads the files in ``test_fold_reader.py``)."""
 
 from __future__ import annotations
 
