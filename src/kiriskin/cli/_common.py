@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import sys
+import threading
 from pathlib import Path
 
 from kiriskin.errors import KiriskinError
@@ -59,6 +61,46 @@ def progress(args, **kw):
     from tqdm.auto import tqdm
 
     return tqdm(file=sys.stderr, disable=not progress_enabled(args), leave=False, **kw)
+
+
+#: seconds between redraws of a bar whose step is one long call (its elapsed time keeps moving)
+TICK_SECONDS = 0.5
+
+
+@contextlib.contextmanager
+def ticking_progress(args, *, interval: float = TICK_SECONDS, **kw):
+    """:func:`progress`, redrawn every ``interval`` s by a background thread while a step runs.
+
+    For commands whose steps are single long calls (a batch classification, an eigen solve):
+    the bar counts the steps done and its elapsed time keeps moving in between, so a user sees
+    the command is working. Disabled exactly when :func:`progress` is.
+    """
+    with progress(args, **kw) as bar:
+        stop = threading.Event()
+        thread = None
+        if not bar.disable:
+            def redraw():
+                while not stop.wait(interval):
+                    bar.refresh()
+
+            thread = threading.Thread(target=redraw, name="kiriskin-progress", daemon=True)
+            thread.start()
+        try:
+            yield bar
+        finally:
+            stop.set()
+            if thread is not None:
+                thread.join()
+
+
+def step_callback(bar):
+    """A ``progress(label)`` callback for the library: one step done, its label shown beside the bar."""
+    def done(label: str = "") -> None:
+        bar.update(1)
+        if label:
+            bar.set_postfix_str(label, refresh=False)
+
+    return done
 
 
 def warn_no_mechanism(design, what: str) -> None:

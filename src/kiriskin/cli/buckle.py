@@ -20,36 +20,51 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from kiriskin import designio
+    from kiriskin.cli._common import ticking_progress
+    from kiriskin.sim.calibration import PETG_NO_PANELS, PETG_PANELS
+
+    preset = PETG_NO_PANELS if args.no_panels else PETG_PANELS
+    designs = designio.load(args.design)
+    with ticking_progress(args, desc="buckle", unit=" steps", total=len(designs) * (3 if args.vtk else 2)) as bar:
+        for d in designs:
+            _buckle_one(args, d, preset, bar)
+    return 0
+
+
+def _buckle_one(args, d, preset, bar) -> None:
+    """Build, solve and report (and write the modes of) one design; one bar step after each."""
     import numpy as np
 
-    from kiriskin import designio
     from kiriskin.sim import bc as B
     from kiriskin.sim.buckling import linear_buckling
-    from kiriskin.sim.calibration import PETG_NO_PANELS, PETG_PANELS
     from kiriskin.sim.kirigami import build
     from kiriskin.sim.problem import Problem
 
-    preset = PETG_NO_PANELS if args.no_panels else PETG_PANELS
-    for d in designio.load(args.design):
-        if args.tube:
-            km = build(d, "tube", args.axial, args.circ, preset=preset, fold_k=args.fold_k,
-                       ridge_ratio=args.ridge_ratio, imperfection=0)
-            prob = Problem.build(km.model, km.bcs + (B.NodalLoad(np.array([km.ref_nodes[1]]), "x", 1.0),))
-            unit = "N (end force)"
-        else:
-            km = build(d, "cell", preset=preset, fold_k=args.fold_k, ridge_ratio=args.ridge_ratio,
-                       imperfection=0)
-            prob = Problem.build(km.model, km.bcs + (B.MacroLoad("xx", 1.0),))
-            unit = "N (force across the cell)"
-        r = linear_buckling(prob, n_modes=args.modes)
-        print(f"{d.label()}: critical loads [{unit}]:", " ".join(f"{v:.5g}" for v in r.factors))
-        if args.vtk:
-            from pathlib import Path
+    bar.set_postfix_str(f"{d.label()}: model", refresh=False)
+    if args.tube:
+        km = build(d, "tube", args.axial, args.circ, preset=preset, fold_k=args.fold_k,
+                   ridge_ratio=args.ridge_ratio, imperfection=0)
+        prob = Problem.build(km.model, km.bcs + (B.NodalLoad(np.array([km.ref_nodes[1]]), "x", 1.0),))
+        unit = "N (end force)"
+    else:
+        km = build(d, "cell", preset=preset, fold_k=args.fold_k, ridge_ratio=args.ridge_ratio,
+                   imperfection=0)
+        prob = Problem.build(km.model, km.bcs + (B.MacroLoad("xx", 1.0),))
+        unit = "N (force across the cell)"
+    bar.update(1)
+    bar.set_postfix_str(f"{d.label()}: eigenvalues", refresh=False)
+    r = linear_buckling(prob, n_modes=args.modes)
+    bar.update(1)
+    print(f"{d.label()}: critical loads [{unit}]:", " ".join(f"{v:.5g}" for v in r.factors))
+    if args.vtk:
+        from pathlib import Path
 
-            from kiriskin.sim.vtk import write_vtu
+        from kiriskin.sim.vtk import write_vtu
 
-            for i, mode in enumerate(r.modes):
-                u = mode[: km.model.n_dof].reshape(-1, 3)
-                write_vtu(Path(args.vtk) / f"{safe_stem(d.label())}_mode{i + 1}.vtu", km.model.nodes + u * km.Lx * 0.1,
-                          km.model.panels, km.model.bars, {"mode": u})
-    return 0
+        bar.set_postfix_str(f"{d.label()}: modes", refresh=False)
+        for i, mode in enumerate(r.modes):
+            u = mode[: km.model.n_dof].reshape(-1, 3)
+            write_vtu(Path(args.vtk) / f"{safe_stem(d.label())}_mode{i + 1}.vtu", km.model.nodes + u * km.Lx * 0.1,
+                      km.model.panels, km.model.bars, {"mode": u})
+        bar.update(1)

@@ -15,6 +15,7 @@ summary (``docs/lab.md``) instead of the human one.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 
@@ -122,6 +123,16 @@ def register(sub) -> None:
     c.set_defaults(func=run_cell)
 
 
+@contextlib.contextmanager
+def _bar(args, desc: str):
+    """A progress callback for the lab reports: a bar (stderr, a terminal, not ``--quiet``) over
+    the sets read and the files written."""
+    from kiriskin.cli._common import step_callback, ticking_progress
+
+    with ticking_progress(args, desc=desc, unit=" steps") as bar:
+        yield step_callback(bar)
+
+
 def _print_json(obj) -> None:
     from kiriskin.cli._common import print_json_line
 
@@ -147,8 +158,9 @@ def run_tension(args) -> int:
                     raise DataFormatError(f"--model {m}: there are several sets {names}; write --model SET=CSV")
                 key, path = names[0], m
             models[key] = path
-    rep = tension_report(args.dirs, args.out, step=args.step, gauge_length=args.gauge_length, models=models,
-                         read_kw=_read_kw(args))
+    with _bar(args, "lab tension") as progress:
+        rep = tension_report(args.dirs, args.out, step=args.step, gauge_length=args.gauge_length, models=models,
+                             read_kw=_read_kw(args), progress=progress)
     if args.json:
         _print_json(rep.summary)
         return 0
@@ -164,8 +176,9 @@ def run_tension(args) -> int:
 def run_friction(args) -> int:
     from kiriskin.lab.report import friction_report
 
-    rep = friction_report(args.dirs, args.out, read_kw=_read_kw(args), steady=args.steady,
-                          prominence=args.prominence, reversal=args.reversal)
+    with _bar(args, "lab friction") as progress:
+        rep = friction_report(args.dirs, args.out, read_kw=_read_kw(args), steady=args.steady,
+                              prominence=args.prominence, reversal=args.reversal, progress=progress)
     if args.json:
         _print_json(rep.summary)
         return 0
@@ -183,7 +196,8 @@ def run_cell(args) -> int:
     from kiriskin.lab.report import cell_report
 
     L = args.panel_size
-    rep = cell_report(args.file, args.out, design=args.design, Lx=L, Ly=L)
+    with _bar(args, "lab cell") as progress:
+        rep = cell_report(args.file, args.out, design=args.design, Lx=L, Ly=L, progress=progress)
     r = rep.results[0]
     if args.json:
         _print_json(rep.summary)

@@ -20,9 +20,17 @@ def run(args) -> int:
 
     if args.n < 2:
         raise bad_value("-n", "an integer >= 2", args.n)
-    nm = maps.fig11a(args.n) if args.study == "a" else maps.fig11b(args.n)
-    if args.output:
-        maps.draw(nm, args.output)
+    from kiriskin.cli._common import ticking_progress
+
+    # one batched classification: the bar counts its two steps and keeps its clock moving
+    with ticking_progress(args, desc=f"Fig. 11({args.study}): {args.n ** 4} designs", unit=" steps",
+                          total=2 if args.output else 1) as bar:
+        nm = maps.fig11a(args.n) if args.study == "a" else maps.fig11b(args.n)
+        bar.update(1)
+        bar.set_postfix_str("classified", refresh=False)
+        if args.output:
+            maps.draw(nm, args.output)
+            bar.update(1)
     counts = nm.counts()
     print(json.dumps({"study": args.study, "n": args.n, "counts": counts}) if args.json else
           f"Fig. 11({args.study}), {args.n}^4 designs: " + ", ".join(f"{k} {v}" for k, v in counts.items()))

@@ -38,8 +38,13 @@ def run(args) -> int:
     from kiriskin import limits
 
     limits.check("points", math.prod(study.shape), f"optimum {study.name}: the number of starting grid points")
-    best = optimum(study, maximize=args.maximize, minimize=args.minimize, subject_to=tuple(args.subject_to),
-                   continuous=not args.no_continuous)
+    from kiriskin.cli._common import step_callback, ticking_progress
+    from kiriskin.maps.optimum import optimum_steps
+
+    with ticking_progress(args, desc=f"optimum {study.name}", unit=" stages",
+                          total=optimum_steps(continuous=not args.no_continuous)) as bar:
+        best = optimum(study, maximize=args.maximize, minimize=args.minimize, subject_to=tuple(args.subject_to),
+                       continuous=not args.no_continuous, progress=step_callback(bar))
     if args.json:
         print(json.dumps(best.to_json_dict()))
         return 0

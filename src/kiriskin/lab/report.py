@@ -12,7 +12,7 @@ import json
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -93,6 +93,10 @@ def _provenance(kind: str, name: str, synthetic: bool, files: Sequence[Path]) ->
     return lines
 
 
+def _no_progress(label: str) -> None:
+    """The default ``progress`` callback: nothing."""
+
+
 def _safe(name: str) -> str:
     return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name) or "set"
 
@@ -101,12 +105,20 @@ def _safe(name: str) -> str:
 def tension_report(folders: Sequence[str | Path], out: str | Path, *, step: float = DEFAULT_STEP,
                    gauge_length: float | None = None,
                    models: Mapping[str, str | Path | tuple[np.ndarray, np.ndarray]] | None = None,
-                   model_label: str = "model", read_kw: Mapping | None = None) -> Report:
-    """Tension trial sets → ``tension_<set>.csv`` each and one figure (mean ± SD band, model)."""
+                   model_label: str = "model", read_kw: Mapping | None = None,
+                   progress: Callable[[str], None] | None = None) -> Report:
+    """Tension trial sets → ``tension_<set>.csv`` each and one figure (mean ± SD band, model).
+
+    ``progress(label)`` is called after each set is read and reduced, each table and the figure.
+    """
     out = Path(out)
+    step_done = progress if progress is not None else _no_progress
     sets = [s for f in folders for s in discover_sets(f)]
-    results: list[TensionResult] = [reduce_tension(read_trial_set(s, **dict(read_kw or {})), step=step,
-                                                   gauge_length=gauge_length) for s in sets]
+    results: list[TensionResult] = []
+    for s in sets:
+        results.append(reduce_tension(read_trial_set(s, **dict(read_kw or {})), step=step,
+                                      gauge_length=gauge_length))
+        step_done(f"read {s.name}")
     names = [r.name for r in results]
     curves = {}
     for key, m in dict(models or {}).items():
@@ -136,23 +148,31 @@ def tension_report(folders: Sequence[str | Path], out: str | Path, *, step: floa
         if r.name in curves:
             comments.append(f"model: {model_label}; NA outside its displacement range")
         files.append(write_table(out / f"tension_{_safe(r.name)}.csv", comments, cols))
+        step_done(files[-1].name)
     from kiriskin.lab.plots import plot_tension
 
     fig_name = f"tension_{_safe(results[0].name)}.png" if len(results) == 1 else "tension_all.png"
     files.append(plot_tension(results, out / fig_name, models=curves, model_label=model_label))
+    step_done(files[-1].name)
     summary = results[0].to_dict() if len(results) == 1 else {"sets": [r.to_dict() for r in results]}
     return Report(tuple(results), tuple(files), summary)
 
 
 # -------------------------------------------------------------------- friction
 def friction_report(folders: Sequence[str | Path], out: str | Path, *, read_kw: Mapping | None = None,
-                    **analysis_kw) -> Report:
+                    progress: Callable[[str], None] | None = None, **analysis_kw) -> Report:
     """Friction trial sets → ``friction_<set>.csv`` (one row per stroke), ``friction_summary.csv``,
-    a force–displacement figure and the anisotropy bar chart."""
+    a force–displacement figure and the anisotropy bar chart.
+
+    ``progress(label)`` is called after each set is analysed and each file is written.
+    """
     out = Path(out)
+    step_done = progress if progress is not None else _no_progress
     sets = [s for f in folders for s in discover_sets(f)]
-    results: list[FrictionResult] = [analyse_friction(read_trial_set(s, **dict(read_kw or {})), **analysis_kw)
-                                     for s in sets]
+    results: list[FrictionResult] = []
+    for s in sets:
+        results.append(analyse_friction(read_trial_set(s, **dict(read_kw or {})), **analysis_kw))
+        step_done(f"read {s.name}")
     files: list[Path] = []
     for r in results:
         rows = [(k + 1, tr, s) for k, tr in enumerate(r.trials) for s in tr.strokes]
@@ -191,6 +211,7 @@ def friction_report(folders: Sequence[str | Path], out: str | Path, *, read_kw: 
         if bad:
             comments.append(f"WARNING: mean force of the wrong sign in {', '.join(bad)}")
         files.append(write_table(out / f"friction_{_safe(r.name)}.csv", comments, cols))
+        step_done(files[-1].name)
     summaries = [r.to_dict() for r in results]
     keys = ("trials", "up_mean_N", "up_sd_N", "down_mean_N", "down_sd_N", "peaks_up", "peaks_down",
             "peaks_up_per_m", "peaks_down_per_m", "static_peak_up_N", "static_peak_down_N", "anisotropy",
@@ -203,23 +224,28 @@ def friction_report(folders: Sequence[str | Path], out: str | Path, *, read_kw: 
     if any(r.synthetic for r in results):
         comments.insert(1, "SYNTHETIC DATA: the input files say they are synthetic, not measurements")
     files.append(write_table(out / "friction_summary.csv", comments, cols))
+    step_done(files[-1].name)
     from kiriskin.lab.plots import plot_anisotropy, plot_friction
 
     fig_name = f"friction_{_safe(results[0].name)}.png" if len(results) == 1 else "friction_all.png"
     files.append(plot_friction(results, out / fig_name))
+    step_done(files[-1].name)
     files.append(plot_anisotropy(results, out / "friction_anisotropy.png"))
+    step_done(files[-1].name)
     summary = summaries[0] if len(results) == 1 else {"sets": summaries}
     return Report(tuple(results), tuple(files), summary)
 
 
 # ------------------------------------------------------------------------ cell
 def cell_report(file: str | Path, out: str | Path, *, design=None, Lx: float | None = None,
-                Ly: float | None = None) -> Report:
+                Ly: float | None = None, progress: Callable[[str], None] | None = None) -> Report:
     """A caliper table → ``cell_<name>.csv`` and ``cell_<name>.png`` beside the kinematics.
 
     ``design``: a :class:`~kiriskin.design.Design`, a catalogue name or a design file;
     default the file's ``design`` header. A mismatch with the header is an error.
+    ``progress(label)`` is called after the reduction, the table and the figure.
     """
+    step_done = progress if progress is not None else _no_progress
     from kiriskin.designio import load_one
     from kiriskin.lab.caliper import read_caliper
     from kiriskin.lab.cell import reduce_cell
@@ -235,6 +261,7 @@ def cell_report(file: str | Path, out: str | Path, *, design=None, Lx: float | N
             and d.name.upper() != declared.upper():
         raise AnalysisError(f"{data.source}: the file says design = {declared}, but the design given is {d.name}")
     r = reduce_cell(data, d, Lx=Lx, Ly=Ly)
+    step_done(f"read {Path(file).name}")
     out = Path(out)
     labels = ("eps_x", "eps_y", "hbar1", "hbar2", "hbar3", "hbar4")
     cols: dict[str, Sequence] = {"theta_rad": r.theta, "theta_deg": np.degrees(r.theta)}
@@ -253,8 +280,10 @@ def cell_report(file: str | Path, out: str | Path, *, design=None, Lx: float | N
     ]
     if r.note:
         comments.append(r.note)
-    files = [write_table(out / f"cell_{_safe(r.name)}.csv", comments, cols),
-             plot_cell(r, out / f"cell_{_safe(r.name)}.png")]
+    files = [write_table(out / f"cell_{_safe(r.name)}.csv", comments, cols)]
+    step_done(files[-1].name)
+    files.append(plot_cell(r, out / f"cell_{_safe(r.name)}.png"))
+    step_done(files[-1].name)
     return Report((r,), tuple(files), r.to_dict())
 
 

@@ -21,6 +21,7 @@ the feasible side, so the reported design is admissible.
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +31,9 @@ from kiriskin.errors import KiriskinError
 from kiriskin.maps.evaluate import evaluate_study_points
 from kiriskin.maps.expr import Expression
 from kiriskin.maps.spec import PARAMS, Study, base_values
+
+#: grid refinement rounds of :func:`optimum` by default
+REFINEMENTS = 6
 
 log = logging.getLogger(__name__)
 
@@ -92,9 +96,14 @@ def _grid(axes_vals: list[np.ndarray], names: list[str]) -> dict[str, np.ndarray
     return {n: m.ravel() for n, m in zip(names, mesh)}
 
 
+def optimum_steps(refinements: int = REFINEMENTS, continuous: bool = True) -> int:
+    """Number of ``progress`` calls :func:`optimum` makes (starting grid, refinements, polish)."""
+    return 1 + int(refinements) + int(bool(continuous))
+
+
 def optimum(study: Study, maximize: str | None = None, *, minimize: str | None = None,
-            subject_to: tuple[str, ...] | list[str] = (), refinements: int = 6, num: int = 11,
-            continuous: bool = True) -> Optimum:
+            subject_to: tuple[str, ...] | list[str] = (), refinements: int = REFINEMENTS, num: int = 11,
+            continuous: bool = True, progress: Callable[[str], None] | None = None) -> Optimum:
     """Best point of ``maximize`` (or ``minimize``) over the study's parameter box.
 
     Parameters
@@ -109,6 +118,9 @@ def optimum(study: Study, maximize: str | None = None, *, minimize: str | None =
         Grid refinement rounds, and points per dimension in each.
     continuous : bool
         Polish with SLSQP from the refined point.
+    progress : callable, optional
+        Called with a short label after each stage (the starting grid, every refinement, the
+        polish): :func:`optimum_steps` calls in all.
     """
     if (maximize is None) == (minimize is None):
         raise KiriskinError("optimum needs exactly one of maximize= or minimize=")
@@ -128,6 +140,8 @@ def optimum(study: Study, maximize: str | None = None, *, minimize: str | None =
         cols = _grid(grids, names)
         steps = np.array([np.max(np.diff(np.sort(g))) if len(g) > 1 else 0.0 for g in grids])
     val, ok, _ = prob.evaluate(cols)
+    step = progress if progress is not None else (lambda label: None)
+    step(f"grid {len(val)} points")
     if not ok.any():
         raise KiriskinError(f"optimum: no feasible point in study {study.name!r} for {text!r} "
                             f"subject to {list(subject_to)} (admissible, with mechanism and positive eps_x)")
@@ -137,7 +151,7 @@ def optimum(study: Study, maximize: str | None = None, *, minimize: str | None =
     best = float(score[i])
 
     # 2. refine around the best cell
-    for _ in range(refinements):
+    for r in range(refinements):
         axes_vals = [np.unique(np.clip(np.linspace(x[k] - steps[k], x[k] + steps[k], num), lo[k], hi[k]))
                      for k in range(len(names))]
         cols = _grid(axes_vals, names)
@@ -148,6 +162,7 @@ def optimum(study: Study, maximize: str | None = None, *, minimize: str | None =
             best = float(score[j])
             x = np.array([cols[n][j] for n in names])
         steps = 2 * steps / (num - 1)
+        step(f"refinement {r + 1}/{refinements}")
     grid_best = best
     method = "grid"
 
@@ -158,6 +173,8 @@ def optimum(study: Study, maximize: str | None = None, *, minimize: str | None =
             v, ok1, _ = prob.evaluate({n: np.array([xc[k]]) for k, n in enumerate(names)})
             if ok1[0] and prob.sign * v[0] >= best:
                 x, best, method = xc, float(prob.sign * v[0]), "grid+SLSQP"
+    if continuous:
+        step(f"SLSQP, {prob.evaluations} evaluations")
 
     params = {n: float(x[k]) for k, n in enumerate(names)}
     v, ok1, ns = prob.evaluate({n: np.array([x[k]]) for k, n in enumerate(names)})

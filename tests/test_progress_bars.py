@@ -1,0 +1,81 @@
+"""Progress bars on the long commands that lacked them (mechanism-map, optimum, buckle, lab): on
+stderr when it is a terminal, never with ``--quiet`` and never off a terminal; the library
+callbacks are called once per stage."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+from kiriskin.cli import main
+from kiriskin.lab import DATA_DIR
+
+COMMANDS = {
+    "mechanism-map": (["mechanism-map", "a", "-n", "3"], "Fig. 11(a): 81 designs"),
+    "optimum": (["optimum", "study-a", "--maximize", "A2", "--resolution", "5", "--no-continuous"],
+                "optimum study-a"),
+    "buckle": (["buckle", "SN", "--modes", "2"], "buckle"),
+    "lab tension": (["lab", "tension", str(DATA_DIR / "tension" / "SN")], "lab tension"),
+    "lab friction": (["lab", "friction", str(DATA_DIR / "friction" / "SN")], "lab friction"),
+    "lab cell": (["lab", "cell", str(DATA_DIR / "cell" / "SN_caliper.csv")], "lab cell"),
+}
+
+
+@pytest.mark.parametrize("name", list(COMMANDS))
+def test_bar_on_a_terminal_only_and_never_with_quiet(name, tmp_path, monkeypatch, capsys):
+    argv, desc = COMMANDS[name]
+    if argv[0] == "lab":
+        argv = argv + ["-o", str(tmp_path / "lab")]
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert desc in err
+    assert main(argv + ["--quiet"]) == 0
+    assert desc not in capsys.readouterr().err
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: False, raising=False)
+    assert main(argv) == 0
+    assert desc not in capsys.readouterr().err
+
+
+def test_optimum_reports_every_stage():
+    from kiriskin.maps import presets
+    from kiriskin.maps.optimum import optimum, optimum_steps
+
+    labels = []
+    study = presets.resolve("study-a", resolution=5)
+    optimum(study, maximize="A2", refinements=2, continuous=True, progress=labels.append)
+    assert len(labels) == optimum_steps(2, True) == 4
+    assert labels[0] == "grid 25 points" and labels[1:3] == ["refinement 1/2", "refinement 2/2"]
+    assert labels[3].startswith("SLSQP")
+
+
+def test_lab_reports_every_set_and_file(tmp_path):
+    from kiriskin.lab.report import cell_report, friction_report, tension_report
+
+    labels = []
+    rep = tension_report([DATA_DIR / "tension"], tmp_path / "t", progress=labels.append)
+    assert labels == [f"read {r.name}" for r in rep.results] + [p.name for p in rep.files]
+    labels.clear()
+    rep = friction_report([DATA_DIR / "friction" / "AN"], tmp_path / "f", progress=labels.append)
+    assert labels == [f"read {r.name}" for r in rep.results] + [p.name for p in rep.files]
+    labels.clear()
+    rep = cell_report(DATA_DIR / "cell" / "SN_caliper.csv", tmp_path / "c", progress=labels.append)
+    assert labels == ["read SN_caliper.csv"] + [p.name for p in rep.files]
+
+
+def test_ticking_bar_redraws_while_a_step_runs(monkeypatch, capsys):
+    import argparse
+    import time
+
+    from kiriskin.cli._common import ticking_progress
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    with ticking_progress(argparse.Namespace(quiet=False), desc="long step", total=1, interval=0.05) as bar:
+        time.sleep(0.6)  # one long call: the thread redraws the elapsed time meanwhile
+        bar.update(1)
+    err = capsys.readouterr().err
+    assert err.count("long step") >= 4
+    with ticking_progress(argparse.Namespace(quiet=True), desc="quiet step", total=1, interval=0.05):
+        time.sleep(0.2)
+    assert "quiet step" not in capsys.readouterr().err
