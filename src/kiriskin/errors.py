@@ -38,6 +38,10 @@ class AnalysisError(KiriskinError):
     """An analysis was asked for something it cannot do with the given input."""
 
 
+class OutputBusyError(KiriskinError):
+    """Another kiriskin run is writing the same output (its lock is held); ``--wait`` queues."""
+
+
 def bad_value(name: str, condition: str, value: Any, cls: type[KiriskinError] = DesignError) -> KiriskinError:
     """Build an error naming the parameter, the violated condition and the value.
 

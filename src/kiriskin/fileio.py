@@ -8,18 +8,31 @@ target, with the writer's process id). A run killed by SIGKILL cannot remove its
 temporary; the next write of the same target does (:func:`remove_stale_temps`: the
 temporaries of processes that no longer exist, and nameless legacy ones older than
 an hour). Errors name the target, never the temporary.
+
+Every write takes an exclusive lock on its target for its duration (:func:`target_lock`,
+`filelock <https://py-filelock.readthedocs.io>`_), the policy of the map stores: a second
+run writing the same target at the same time is refused with
+:class:`~kiriskin.errors.OutputBusyError` naming it, or queues behind the first when
+waiting is asked for (``wait=True``, or :func:`waiting_for_locks` — the CLI's ``--wait``).
+The lock files live in a private folder of the temporary directory
+(``kiriskin-locks-UID/``, one per target path), so output folders hold only outputs. Locks
+are re-entrant within a process: a command that locks a target for a whole run (a streamed
+CSV, a map store) writes it through these writers unhindered.
 """
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
+import hashlib
 import os
 import re
 import tempfile
+import threading
 import time
 from pathlib import Path
 
-from kiriskin.errors import KiriskinError
+from kiriskin.errors import KiriskinError, OutputBusyError
 
 #: Nameless (legacy, pid-less) temporaries older than this are removed (seconds).
 STALE_AGE = 3600.0
@@ -84,6 +97,73 @@ def remove_stale_temps(target: str | os.PathLike, *, locked: bool = False) -> li
     return gone
 
 
+# ------------------------------------------------------------------ locks
+_WAIT: contextvars.ContextVar[bool] = contextvars.ContextVar("kiriskin_wait_for_locks", default=False)
+_HELD: dict[str, list] = {}  # lock file -> [FileLock, depth]: the target locks this process holds
+_HELD_GUARD = threading.Lock()
+
+
+@contextlib.contextmanager
+def waiting_for_locks(wait: bool = True):
+    """Within this block, writers wait for a target another run is writing instead of refusing."""
+    token = _WAIT.set(bool(wait))
+    try:
+        yield
+    finally:
+        _WAIT.reset(token)
+
+
+def lock_file(target: str | os.PathLike) -> Path:
+    """The lock file of ``target``: one per absolute target path, in a private temporary folder."""
+    t = Path(os.path.abspath(target))
+    key = os.path.normcase(str(t.parent.resolve() / t.name))
+    uid = os.getuid() if hasattr(os, "getuid") else "user"
+    folder = Path(tempfile.gettempdir()) / f"kiriskin-locks-{uid}"
+    folder.mkdir(mode=0o700, exist_ok=True)
+    return folder / (hashlib.sha256(key.encode("utf-8", "surrogateescape")).hexdigest()[:32] + ".lock")
+
+
+@contextlib.contextmanager
+def target_lock(target: str | os.PathLike, *, wait: bool | None = None):
+    """Hold the exclusive lock of ``target`` for the block (re-entrant within this process).
+
+    If another run holds it: raise :class:`~kiriskin.errors.OutputBusyError` naming the
+    target, or, with ``wait`` (default: the setting of :func:`waiting_for_locks`, off), wait.
+
+    >>> import tempfile, pathlib
+    >>> t = pathlib.Path(tempfile.mkdtemp()) / "a.csv"
+    >>> with target_lock(t), target_lock(t):  # re-entrant
+    ...     pass
+    """
+    from filelock import FileLock, Timeout
+
+    path = str(lock_file(target))
+    wait = _WAIT.get() if wait is None else bool(wait)
+    with _HELD_GUARD:
+        held = _HELD.get(path)
+        if held is not None:
+            held[1] += 1
+    if held is None:
+        lock = FileLock(path, timeout=-1 if wait else 0)
+        try:
+            lock.acquire()
+        except Timeout:
+            raise OutputBusyError(f"{target} is being written by another kiriskin run; wait for it to finish, "
+                                  "or add --wait to queue behind it") from None
+        with _HELD_GUARD:
+            held = _HELD[path] = [lock, 1]
+    try:
+        yield Path(target)
+    finally:
+        with _HELD_GUARD:
+            held[1] -= 1
+            last = held[1] == 0
+            if last:
+                del _HELD[path]
+        if last:
+            held[0].release()
+
+
 def _rename_error(exc: OSError, tmp: Path, target: Path) -> OSError:
     """The same error, naming the target instead of the temporary."""
     if exc.filename is not None and os.fspath(exc.filename) == os.fspath(tmp):
@@ -118,23 +198,24 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", **kwargs) -> Iterator[
         raise KiriskinError(f"mode must be a write mode ('w', 'wb', 'x'), got {mode!r}")
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    remove_stale_temps(target)
-    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(target), suffix=".tmp", dir=target.parent)
-    os.chmod(tmp, _umask_mode())  # mkstemp makes 0600 files; outputs are shared like any other
-    try:
-        with os.fdopen(fd, mode.replace("x", "w"), **kwargs) as handle:
-            yield handle
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, target)
-    except OSError as exc:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise _rename_error(exc, Path(tmp), target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+    with target_lock(target):
+        remove_stale_temps(target)
+        fd, tmp = tempfile.mkstemp(prefix=temp_prefix(target), suffix=".tmp", dir=target.parent)
+        os.chmod(tmp, _umask_mode())  # mkstemp makes 0600 files; outputs are shared like any other
+        try:
+            with os.fdopen(fd, mode.replace("x", "w"), **kwargs) as handle:
+                yield handle
+                handle.flush()
+                os.fsync(handle.fileno())
+            os.replace(tmp, target)
+        except OSError as exc:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            raise _rename_error(exc, Path(tmp), target)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            raise
 
 
 def atomic_path(path: str | os.PathLike) -> "contextlib.AbstractContextManager[Path]":
@@ -149,19 +230,20 @@ def atomic_path(path: str | os.PathLike) -> "contextlib.AbstractContextManager[P
 @contextlib.contextmanager
 def _atomic_path(target: Path) -> Iterator[Path]:
     target.parent.mkdir(parents=True, exist_ok=True)
-    remove_stale_temps(target)
-    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(target), suffix=f".tmp{target.suffix}", dir=target.parent)
-    os.close(fd)
-    os.chmod(tmp, _umask_mode())
-    tmp_path = Path(tmp)
-    try:
-        yield tmp_path
-        os.replace(tmp_path, target)
-    except OSError as exc:
-        with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
-        raise _rename_error(exc, tmp_path, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
-        raise
+    with target_lock(target):
+        remove_stale_temps(target)
+        fd, tmp = tempfile.mkstemp(prefix=temp_prefix(target), suffix=f".tmp{target.suffix}", dir=target.parent)
+        os.close(fd)
+        os.chmod(tmp, _umask_mode())
+        tmp_path = Path(tmp)
+        try:
+            yield tmp_path
+            os.replace(tmp_path, target)
+        except OSError as exc:
+            with contextlib.suppress(FileNotFoundError):
+                tmp_path.unlink()
+            raise _rename_error(exc, tmp_path, target)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                tmp_path.unlink()
+            raise

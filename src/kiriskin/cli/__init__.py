@@ -15,8 +15,10 @@ with the full traceback). Exit codes:
   traceback);
 * 130: interrupted (Ctrl-C).
 
-``kiriskin`` alone prints the help on stdout and exits 0. ``-v``/``--verbose`` and
-``-q``/``--quiet`` (no progress bars) work before and after the subcommand.
+``kiriskin`` alone prints the help on stdout and exits 0. ``-v``/``--verbose``,
+``-q``/``--quiet`` (no progress bars) and ``--wait`` (queue behind another run writing the
+same output instead of refusing, :func:`kiriskin.fileio.target_lock`) work before and after
+the subcommand.
 """
 
 from __future__ import annotations
@@ -82,6 +84,10 @@ def _global_flags(p: argparse.ArgumentParser, default) -> None:
     if "-q" not in have and "--quiet" not in have:
         p.add_argument("-q", "--quiet", action="store_true", default=default,
                        help="no progress bars (they are shown only on a terminal anyway)")
+    if "--wait" not in have:
+        p.add_argument("--wait", action="store_true", default=default,
+                       help="if another kiriskin run is writing one of this run's outputs, wait for it "
+                            "(default: refuse at once)")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -128,7 +134,10 @@ def _run(args, parser) -> int:
     from kiriskin.cli._checks import check_args, check_plausible, check_sizes
 
     check_args(args.command, args, parser)
-    with limits.override(**{n: getattr(args, f"max_{n}") for n in limits.NAMES}):
+    from kiriskin.fileio import waiting_for_locks
+
+    with limits.override(**{n: getattr(args, f"max_{n}") for n in limits.NAMES}), \
+            waiting_for_locks(bool(getattr(args, "wait", False))):
         check_sizes(args.command, args)
         check_plausible(args.command, args)
         return int(args.func(args) or 0)

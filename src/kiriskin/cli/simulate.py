@@ -136,6 +136,10 @@ def _run_design(args) -> int:
         layout = "cell" if args.cell else ("sheet" if args.sheet else "tube")
         with contextlib.ExitStack() as stack:
             bar = stack.enter_context(progress(args, desc=f"{d.label()} {layout}", unit=" increments"))
+            if args.csv:  # the whole streamed run holds the CSV's lock: a second run cannot interleave rows
+                from kiriskin.fileio import target_lock
+
+                stack.enter_context(target_lock(_suffixed(args.csv, suffix)))
             stream = stack.enter_context(report.CsvStream(_suffixed(args.csv, suffix), layout)) if args.csv else None
 
             def on_increment(obs, bar=bar, stream=stream):

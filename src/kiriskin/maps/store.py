@@ -24,7 +24,8 @@ by a different study is refused, never overwritten.
 
 Concurrency: a run into a store (or into a ``.nc`` through its partial store) holds
 an exclusive lock on the target (:func:`target_lock`, a hidden ``.NAME.lock`` file
-beside it, `filelock <https://py-filelock.readthedocs.io>`_); a second run on the
+beside it, `filelock <https://py-filelock.readthedocs.io>`_, and the lock every atomic writer
+of that target takes, :func:`kiriskin.fileio.target_lock`); a second run on the
 same target is refused at once with a message naming the target, or, with
 ``wait=True`` (``kiriskin map --wait``), queues behind the first. While holding the
 lock a run removes the temporaries of killed runs of the same target. Each finished
@@ -294,26 +295,39 @@ def target_lock(target: str | Path, *, wait: bool = False):
     run holds it, or wait for it when ``wait``."""
     from filelock import FileLock, Timeout
 
+    import contextlib
+
+    from kiriskin.errors import OutputBusyError
+    from kiriskin.fileio import target_lock as file_lock
+
     t = Path(target)
     t.parent.mkdir(parents=True, exist_ok=True)
     lock = FileLock(str(lock_path(t)), timeout=-1 if wait else 0)
+    busy = (f"{t} is being written by another kiriskin run (it holds {lock_path(t).name}); "
+            "wait for it to finish, or add --wait to queue behind it")
     try:
         lock.acquire()
     except Timeout:
-        raise StoreError(f"{t} is being written by another kiriskin run (it holds {lock_path(t).name}); "
-                         f"wait for it to finish, or add --wait to queue behind it") from None
-    return _Held(lock)
+        raise StoreError(busy) from None
+    stack = contextlib.ExitStack()
+    stack.callback(lock.release)
+    try:  # and the lock every atomic writer of this target takes (kiriskin.fileio), for the whole run
+        stack.enter_context(file_lock(t, wait=wait))
+    except OutputBusyError:
+        stack.close()
+        raise StoreError(busy) from None
+    return _Held(stack)
 
 
 class _Held:
-    def __init__(self, lock):
-        self._lock = lock
+    def __init__(self, stack):
+        self._stack = stack
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
-        self._lock.release()
+        self._stack.close()
         return False
 
 
