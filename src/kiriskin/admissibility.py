@@ -44,7 +44,7 @@ from kiriskin.tolerances import ABS_LENGTH_TOL
 _EDGE_NAME = ("Lx", "Ly")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ConditionSpec:
     """One (deduplicated) admissibility condition of a family."""
 
@@ -82,7 +82,8 @@ def conditions(family: str) -> tuple[ConditionSpec, ...]:
             cid = f"{PANELS[c.panel]}-{c.label}" + ("-b" if kind == "flap" else "")
             specs.setdefault(key, []).append(cid)
             first.setdefault(key, (k, c.corner))
-    return tuple(ConditionSpec(tuple(ids), key[0], key[1], key[2], key[3], key[4], key[5], *first[key])
+    return tuple(ConditionSpec(ids=tuple(ids), kind=key[0], t=key[1], w=key[2], t_next=key[3], w_next=key[4], edge=key[5],
+                               hinge=first[key][0], corner=first[key][1])
                  for key, ids in specs.items())
 
 
@@ -186,7 +187,7 @@ def first_violation(family: str, wx=None, wy=None, l=None, lam=None, Lx=1.0, Ly=
     return classify(family, wx, wy, l, lam, Lx, Ly, atol=atol)[1]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ConditionResult:
     id: str
     ids: tuple[str, ...]
@@ -246,8 +247,9 @@ def check(design: Design, *, atol: float = ABS_LENGTH_TOL) -> AdmissibilityRepor
         rhs = float(E[edge[i]] - W[wn[i]] - l[tn[i]])
         lhs = float((l[t[i]] + (W[wk[i]] if corner[i] else 0.0)) * np.tan(lam[t[i]]))
         corner_xy = (c.corner[0] * Lx, c.corner[1] * Ly)
-        results.append(ConditionResult(c.id, c.ids, c.kind, c.formula(), c.t, HINGES[c.hinge].key,
-                                       corner_xy, lhs, rhs, float(m[i]), bool(m[i] >= -tol)))
+        results.append(ConditionResult(id=c.id, ids=c.ids, kind=c.kind, formula=c.formula(), hinge_type=c.t,
+                                       hinge=HINGES[c.hinge].key, corner=corner_xy, lhs=lhs, rhs=rhs,
+                                       margin=float(m[i]), satisfied=bool(m[i] >= -tol)))
     pm = paper_margins(wx, wy, l, lam, Lx, Ly)
     return AdmissibilityReport(design, tuple(results), tuple(zip(PAPER_IDS, map(float, pm))), tol)
 

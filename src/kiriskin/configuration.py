@@ -67,7 +67,7 @@ def tip_from_distances(O, Qp, Qm, ridge, half_base, sign=1.0):
     return O + x * ex + np.asarray(sign, dtype=float)[..., None] * z * zhat
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Configuration:
     """Rigidly folded cell at θ (absolute units).
 
@@ -168,7 +168,8 @@ def configure(design: Design, theta: float) -> Configuration:
     T = Od[:, 0] + tip_from_distances(np.zeros((8, 3)), local[:, 0], local[:, 1], g.length, g.half_base,
                                       np.asarray(design.popup, dtype=float))
     flaps = np.stack([Od, np.broadcast_to(T[:, None], Od.shape), Qd], axis=2)
-    return Configuration(g, theta, rot, t, panels, flaps, T, T[:, 2], lat, gaps)
+    return Configuration(geometry=g, theta=theta, rotations=rot, translations=t, panels=panels, flaps=flaps, tips=T,
+                         heights=T[:, 2], lattice=lat, hinge_gap=gaps)
 
 
 def sheet_configuration(design: Design, theta: float, n: int, m: int):

@@ -105,7 +105,7 @@ def _panel_hinges() -> tuple[tuple[tuple[int, tuple[int, int]], ...], ...]:
 PANEL_HINGES = _panel_hinges()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class CornerSpec:
     """A panel corner and the hinge facing it (unit coordinates)."""
 
@@ -141,8 +141,9 @@ def _corners() -> tuple[CornerSpec, ...]:
                    and _on_edge(HINGES[j], o, corner, other)]
             if len(nxt) != 1:
                 raise AssertionError(f"no unique next hinge at panel {PANELS[p]} corner {corner}")
-            specs.append(CornerSpec(p, corner, _CORNER_LABELS[(cx, cy)], k, off, other, nxt[0][0], nxt[0][1],
-                                    0 if other[1] == 0 else 1))
+            specs.append(CornerSpec(panel=p, corner=corner, label=_CORNER_LABELS[(cx, cy)], hinge=k, offset=off,
+                                    other_dir=other, next_hinge=nxt[0][0], next_offset=nxt[0][1],
+                                    edge_axis=0 if other[1] == 0 else 1))
     return tuple(specs)
 
 
@@ -176,7 +177,7 @@ _FLAP_PANEL = np.array([[h.cw[0], h.ccw[0]] for h in HINGES])
 _FLAP_OFFSET = np.array([[h.cw[1], h.ccw[1]] for h in HINGES], dtype=float)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class CellGeometry:
     """Flat geometry of one unit cell, or of a batch of cells (absolute coordinates).
 
@@ -270,7 +271,7 @@ def hinge_arrays(design):
     return hinge_types(d.family), V, _H_E.copy(), w, ell, lam
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class CellPoints:
     """The named points of any batch of cells (absolute), the one derivation of them.
 
@@ -307,7 +308,7 @@ def cell_points(w, ell, lam, Lx=1.0, Ly=1.0) -> CellPoints:
     a = ell / np.cos(lam)
     Q = np.stack([P + b[..., None] * _H_YF, P - b[..., None] * _H_YF], axis=-2)
     R = _C_XY * scale[..., None, :] + ((w + ell) * np.tan(lam))[..., _C_HINGE, None] * _C_OTHER
-    return CellPoints(O, P, Q, R, b, a, V, scale)
+    return CellPoints(O=O, P=P, Q=Q, R=R, b=b, a=a, V=V, scale=scale)
 
 
 def cell_geometry(design) -> CellGeometry:

@@ -141,7 +141,7 @@ class KinematicState:
     mechanism: bool | np.ndarray = True
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class MaxStrainState:
     """State of maximum positive ε_x; where ``positive`` is False every value is NaN."""
 
@@ -215,7 +215,8 @@ def max_strain_state(wx, wy=None, l=None, lam=None, Lx=1.0, Ly=1.0, *, chunk: in
     for_blocks(n, chunk, run, workers)
     shape = f.shape
     shaped = [o.reshape(shape + o.shape[1:]) for o in out]
-    return MaxStrainState(*shaped)
+    return MaxStrainState(**dict(zip(("theta_star", "eps_x", "eps_y", "nu", "h", "A", "positive", "theta_max"),
+                                     shaped)))
 
 
 # ------------------------------------------------------------------ design level
@@ -252,5 +253,5 @@ def design_max_state(design) -> MaxStrainState:
     s = max_strain_state(wx, wy, l, lam, Lx, Ly)
     hs, area = _normalisers(design)
     A = s.A / area[..., None] if np.ndim(area) else s.A / area
-    return MaxStrainState(s.theta_star, s.eps_x, s.eps_y, s.nu, s.h / hs, A, s.positive,
-                          s.theta_max, _mechanism(design))
+    return MaxStrainState(theta_star=s.theta_star, eps_x=s.eps_x, eps_y=s.eps_y, nu=s.nu, h=s.h / hs, A=A,
+                          positive=s.positive, theta_max=s.theta_max, mechanism=_mechanism(design))

@@ -43,7 +43,7 @@ SVG_COLOURS = {"M": "#ff0000", "V": "#0000ff", "C": "#00ff00", "B": "#000000", "
 FOLD_SPEC = 1.2
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class CreasePattern:
     """Flat vertices (mm, (N, 2)), folded vertices at θ ((N, 3)), edges (E, 2), their
     assignments and fold angles (degrees), faces (counter-clockwise index lists)."""
@@ -160,8 +160,8 @@ def crease_pattern(design: Design, theta: float, n: int = 1, m: int = 1, *, L: f
             assignment.append("V" if valley else "M")
         else:
             assignment.append("C" if (a, b) in cut else "B")
-    return CreasePattern(flat, folded, edges, tuple(assignment), angle, tuple(out_faces), float(theta),
-                         f"{design.label()} sheet {n}x{m}")
+    return CreasePattern(flat=flat, folded=folded, edges=edges, assignment=tuple(assignment), fold_angle=angle,
+                         faces=tuple(out_faces), theta=float(theta), name=f"{design.label()} sheet {n}x{m}")
 
 
 def _normal(p: np.ndarray) -> np.ndarray:

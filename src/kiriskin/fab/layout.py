@@ -47,7 +47,7 @@ zero-width slits and fold lines stay on their nominal lines.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace as _replace
 
 import numpy as np
 import shapely
@@ -184,7 +184,7 @@ def perforate(segments, perforation: Perforation = Perforation(), kerf: float = 
     return np.concatenate(out) if out else np.empty((0, 2, 2))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Layout:
     """A laser-cut layout (all lengths in mm, see the module docstring).
 
@@ -424,7 +424,8 @@ def _finish(name: str, layers: dict, labels: list[Label], fold_lines, pieces, ma
     parts = _parts_count(material, list(layers.get("CUT", ()))) + int(meta.get("panel_pieces", 0))
     size = (float(hi[0] - lo[0] + 2 * margin), float(hi[1] - lo[1] + 2 * margin))
     ordered = {k: moved[k] for k in LAYERS if k in moved}
-    return Layout(name, ordered, labs, offset, size, fl, pcs, parts, meta)
+    return Layout(name=name, layers=ordered, labels=labs, offset=offset, size=size, fold_lines=fl, pieces=pcs,
+                  parts=parts, meta=meta)
 
 
 # ------------------------------------------------------------------- substrate
@@ -655,8 +656,7 @@ def tube_layout(design: Design, n_circ: int = 4, n_axial: int = 5, *, L: float |
                 strip_tab=strip_tab, section=tube_section(d.Ly, n_circ),
                 seam_y=(float(-d.Ly + lay.offset[1]), float((2 * n_circ - 1) * d.Ly + lay.offset[1])),
                 pattern_x=(float(-d.Lx + lay.offset[0]), float((2 * n_axial - 1) * d.Lx + lay.offset[0])))
-    return Layout(lay.name, lay.layers, lay.labels, lay.offset, lay.size, lay.fold_lines, lay.pieces,
-                  lay.parts, meta)
+    return _replace(lay, meta=meta)
 
 
 def _rect(cx: float, cy: float, length: float, width: float, angle: float) -> np.ndarray:

@@ -48,7 +48,7 @@ import numpy as np
 from kiriskin.colours import PART_RGBA
 from kiriskin.configuration import Configuration, configure
 from kiriskin.design import Design
-from kiriskin.errors import bad_value
+from kiriskin.errors import DataFormatError, bad_value
 from kiriskin.fab.layout import scaled_design as _scaled_design, sheet_parts
 from kiriskin.fileio import atomic_open, atomic_path
 from kiriskin.geometry import CORNERS, HINGES
@@ -495,15 +495,17 @@ def glb_bytes(mesh: Mesh) -> bytes:
 def read_glb(path) -> tuple[np.ndarray, np.ndarray]:
     """Points (mm, z up) and triangles of a ``.glb`` written by :func:`glb_bytes`."""
     data = Path(path).read_bytes()
+    if len(data) < 28:
+        raise DataFormatError(f"{path}: not a glTF 2.0 binary ({len(data)} bytes, shorter than its headers)")
     magic, version, total = struct.unpack_from("<III", data, 0)
     if magic != _GLB_MAGIC or version != 2 or total != len(data):
-        raise ValueError(f"{path}: not a glTF 2.0 binary (magic {magic:#x}, version {version}, "
+        raise DataFormatError(f"{path}: not a glTF 2.0 binary (magic {magic:#x}, version {version}, "
                          f"length {total} vs {len(data)})")
     jlen, jtype = struct.unpack_from("<II", data, 12)
     doc = json.loads(data[20:20 + jlen])
     blen, btype = struct.unpack_from("<II", data, 20 + jlen)
     if jtype != _JSON or btype != _BIN:
-        raise ValueError(f"{path}: chunk types {jtype:#x}, {btype:#x}")
+        raise DataFormatError(f"{path}: chunk types {jtype:#x}, {btype:#x}")
     binary = data[28 + jlen: 28 + jlen + blen]
 
     def accessor(i):

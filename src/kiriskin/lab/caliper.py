@@ -46,7 +46,7 @@ _ALIASES = {
 _KV = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(.*?)\s*$")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class CaliperData:
     """Caliper readings in SI: θ (rad), extents and heights (m, NaN = not measured)."""
 

@@ -39,7 +39,7 @@ class CellModel:
     at_levels: np.ndarray  # (L, 6)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class CellResult:
     """Per-angle statistics of one caliper file: ``mean``, ``sd``, ``n`` have shape (L, 6)
     in the order of :data:`QUANTITIES` (strains, then normalised heights)."""

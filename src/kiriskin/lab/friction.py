@@ -96,7 +96,7 @@ def split_strokes(displacement, *, reversal: float | None = None) -> tuple[list[
     return strokes, unused
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Stroke:
     """One stroke of a friction trial; forces signed as measured (N), positions in m."""
 
@@ -242,7 +242,7 @@ def analyse_trial(trace: Trace, *, steady: tuple[float, float] = DEFAULT_STEADY,
     return FrictionTrial(trace, strokes, unused)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class FrictionResult:
     """A friction trial set reduced over its trials (forces in N, signed as measured)."""
 
@@ -343,4 +343,5 @@ def analyse_friction(trials: TrialSet | Sequence[Trace], *, steady: tuple[float,
         name = trials.name if isinstance(trials, TrialSet) else traces[0].source.parent.name
     settings = {"steady": list(steady), "prominence_N": prominence, "noise_factor": noise_factor,
                 "rel_prominence": rel_prominence, "reversal_m": reversal}
-    return FrictionResult(name, done, up, down, aniso, peak_aniso, force_aniso, settings)
+    return FrictionResult(name=name, trials=done, up=up, down=down, anisotropy=aniso, peak_anisotropy=peak_aniso,
+                          peak_force_anisotropy=force_aniso, settings=settings)

@@ -77,7 +77,7 @@ def common_grid(branches: Sequence[np.ndarray], step: float = DEFAULT_STEP) -> n
     return np.arange(i0, i1 + 1) * step
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class TensionResult:
     """Reduced tension trials of one trial set (SI units).
 

@@ -38,7 +38,7 @@ REFINEMENTS = 6
 log = logging.getLogger(__name__)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Optimum:
     """The best feasible point found (``params`` keyed by the study's dimension names)."""
 
@@ -180,8 +180,9 @@ def optimum(study: Study, maximize: str | None = None, *, minimize: str | None =
     v, ok1, ns = prob.evaluate({n: np.array([x[k]]) for k, n in enumerate(names)})
     state = {k: float(np.asarray(ns[k])[0]) for k in ("theta_star", "eps_x", "eps_y", "nu") + tuple(
         f"{q}{i}" for q in "hA" for i in range(1, 5)) if k in ns}
-    return Optimum(params, float(v[0]), study.design_at(params), text, sense, tuple(subject_to),
-                   float(prob.sign * grid_best), method, prob.evaluations, state)
+    return Optimum(params=params, value=float(v[0]), design=study.design_at(params), objective=text, sense=sense,
+                   constraints=tuple(subject_to), grid_value=float(prob.sign * grid_best), method=method,
+                   evaluations=prob.evaluations, state=state)
 
 
 def _polish(prob: _Problem, study: Study, x0, lo, hi, best):

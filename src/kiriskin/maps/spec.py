@@ -56,6 +56,7 @@ from kiriskin import catalogue
 from kiriskin.design import Design, Designs, check_parameter
 from kiriskin.designio import design_from_mapping
 from kiriskin.errors import DesignFileError, KiriskinError, bad_value
+from kiriskin.maps.expr import Expression
 
 #: The ten sweepable design parameters (normalised), named like the design keys.
 PARAMS: tuple[str, ...] = ("wx", "wy", "l1", "l2", "l3", "l4", "lam1", "lam2", "lam3", "lam4")
@@ -299,8 +300,6 @@ class Study:
         object.__setattr__(self, "axes", axes)
         derived = tuple((str(k), str(v)) for k, v in (self.derived.items() if isinstance(self.derived, Mapping)
                                                        else self.derived))
-        from kiriskin.maps.expr import Expression
-
         for k, v in derived:
             if not _NAME_RE.match(k):
                 raise _bad("derived name", "a Python-style identifier", k)
@@ -547,16 +546,6 @@ def study_to_toml(study: Study) -> str:
     return "\n".join(lines) + "\n"
 
 
-def __getattr__(name: str):
-    # ``spec.resolve`` moved to :func:`kiriskin.maps.presets.resolve` (presets import this
-    # module, not the other way round); the old name stays importable.
-    if name == "resolve":
-        from kiriskin.maps.presets import resolve
-
-        return resolve
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 def iter_points(study: Study) -> Iterator[dict[str, float]]:  # pragma: no cover - convenience
     """Every point as ``{dim: value}`` (small studies only)."""
     c = study.coords()
@@ -569,4 +558,4 @@ def iter_points(study: Study) -> Iterator[dict[str, float]]:  # pragma: no cover
 
 
 __all__ = ["PARAMS", "PARAM_INFO", "Axis", "Sampling", "Study", "StudyError", "read_study",
-           "study_from_toml", "study_to_toml", "resolve", "base_values", "design_with"]
+           "study_from_toml", "study_to_toml", "base_values", "design_with"]

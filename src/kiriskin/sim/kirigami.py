@@ -49,7 +49,7 @@ KIRIGAMI_FOLD_LIMITS: tuple[float, float] = (np.pi / 36, 2 * np.pi - np.pi / 36)
 HINGE_GROUPS = ("ridge", "flap_fold", "bend")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class KirigamiModel:
     """A kirigami bar-and-hinge model with the bookkeeping the observables need.
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kiriskin.errors import DataFormatError
 from kiriskin.fab.layout import LAYER_ACI, LAYERS, Layout
 from kiriskin.fab.writers import Drawing
 from kiriskin.fileio import atomic_path
@@ -69,7 +70,7 @@ def read(path: Path) -> Drawing:
     doc = ezdxf.readfile(str(path))
     units = doc.header.get("$INSUNITS", 0)
     if units != MM:
-        raise ValueError(f"{path}: $INSUNITS is {units}, expected {MM} (mm)")
+        raise DataFormatError(f"{path}: $INSUNITS is {units}, expected {MM} (mm)")
     dr = Drawing()
     for e in doc.modelspace():
         layer = e.dxf.layer

@@ -18,6 +18,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
+from kiriskin.errors import DataFormatError
 from kiriskin.fab.layout import HAIRLINE_MM, LAYER_COLOURS, Layout
 from kiriskin.fab.writers import Drawing
 from kiriskin.fileio import atomic_open
@@ -82,7 +83,8 @@ def _parse_d(d: str) -> list[tuple[np.ndarray, bool]]:
     for tok in _TOKENS.findall(d):
         if tok in "MLZmlz":
             if tok in "ml":
-                raise ValueError("relative path commands are not supported by this reader")
+                raise DataFormatError(f"SVG path data: relative command {tok!r} is not supported by this reader "
+                                      "(only absolute M, L, Z, as kiriskin writes)")
             if tok == "M" and cur:
                 out.append((np.array(cur), closed))
                 cur, closed = [], False
@@ -105,11 +107,11 @@ def read(path: Path) -> Drawing:
     w, h = root.get("width", ""), root.get("height", "")
     mw, mh = _MM.match(w), _MM.match(h)
     if not (mw and mh):
-        raise ValueError(f"{path}: width/height must be in mm, got {w!r}, {h!r}")
+        raise DataFormatError(f"{path}: width/height must be in mm, got {w!r}, {h!r}")
     vb = [float(v) for v in root.get("viewBox", "").replace(",", " ").split()]
     W, H = float(mw.group(1)), float(mh.group(1))
     if len(vb) != 4 or abs(vb[2] - W) > 1e-9 or abs(vb[3] - H) > 1e-9 or vb[0] != 0 or vb[1] != 0:
-        raise ValueError(f"{path}: viewBox {vb} does not match width/height {W} x {H} mm")
+        raise DataFormatError(f"{path}: viewBox {vb} does not match width/height {W} x {H} mm")
     dr = Drawing(size=(W, H))
     for g in root.iter(f"{{{SVG_NS}}}g"):
         name = g.get("id")
