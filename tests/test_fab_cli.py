@@ -45,20 +45,25 @@ def test_cut_options_reach_the_layout(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("ext", [".stl", ".obj", ".glb", ".vtu"])
-def test_mesh_command(tmp_path, capsys, ext):
+@pytest.mark.parametrize("pieces", [True, False])
+def test_mesh_command(tmp_path, capsys, ext, pieces):
     out = tmp_path / f"m{ext}"
     assert main(["mesh", "SP", "--theta", "20deg", "--what", "cell", "--thickness", "0.5mm", "-o", str(out),
-                 "--json"]) == 0
+                 "--json"] + (["--pieces"] if pieces else [])) == 0
     info = json.loads(capsys.readouterr().out)
-    # every piece is a closed solid; they touch along the folds, so the whole is not one watertight solid
-    assert info["closed_pieces"] == info["pieces"] > 1 and info["theta"] == pytest.approx(np.radians(20))
+    assert info["theta"] == pytest.approx(np.radians(20))
+    if pieces:  # every piece is a closed solid; they touch along the folds, so the whole is not one watertight solid
+        assert info["closed_pieces"] == info["pieces"] > 1 and info["solid"] is False
+    else:  # one closed solid
+        assert info["closed_pieces"] == 0 and info["solid"] is True and info["watertight"] is True
     pts, tris = fm.read_mesh(out)
     assert len(tris) == info["triangles"]
     if ext == ".stl":
         import trimesh
 
         tm = trimesh.load(out, force="mesh")  # merges equal coordinates, as slicers do
-        assert tm.is_watertight == info["watertight"] is False
+        assert tm.is_watertight == info["watertight"] is (not pieces)
+        assert tm.is_volume is (not pieces)
 
 
 def test_mesh_tube_and_series(tmp_path, capsys):

@@ -45,8 +45,8 @@ def test_sheet_vertices_equal_the_3d_configuration(name):
 def test_watertight_with_thickness(name, frac):
     d = catalogue.get(name)
     th = _theta(name, frac)
-    sheet = fm.sheet_mesh(d, th, 2, 2, L=L, thickness=0.05, panel_thickness=0.5)
-    assert fm.is_watertight(sheet)
+    sheet = fm.sheet_mesh(d, th, 2, 2, L=L, thickness=0.05, panel_thickness=0.5)  # two thicknesses: prisms
+    assert fm.is_watertight(sheet) and not sheet.meta.get("solid")
     surf = fm.sheet_mesh(d, th, 2, 2, L=L)
     p = surf.points[surf.triangles]
     areas = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
@@ -54,6 +54,8 @@ def test_watertight_with_thickness(name, frac):
     assert fm.volume(sheet) == pytest.approx(expected, rel=1e-9)
     assert not fm.is_watertight(surf)
     tube = fm.tube_mesh(d, th, 4, 2, L=L, thickness=0.05)
+    assert fm.is_watertight(tube) and fm.volume(tube) > 0
+    tube = fm.tube_mesh(d, th, 4, 2, L=L, thickness=0.05, solid=False)
     assert fm.is_watertight(tube) and fm.volume(tube) > 0
 
 

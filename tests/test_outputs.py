@@ -171,7 +171,7 @@ def test_thick_mesh_pieces_are_closed_solids_per_trimesh(tmp_path):
 
     from kiriskin.fab import mesh as fm
 
-    m = fm.sheet_mesh(catalogue.get("SP"), 0.3, 1, 1, thickness=0.5)
+    m = fm.sheet_mesh(catalogue.get("SP"), 0.3, 1, 1, thickness=0.5, solid=False)
     pieces = np.unique(m.piece)
     assert fm.closed_pieces(m) == len(pieces)
     for k in pieces[:6]:
@@ -179,6 +179,9 @@ def test_thick_mesh_pieces_are_closed_solids_per_trimesh(tmp_path):
         assert tm.is_watertight and tm.is_winding_consistent and tm.volume > 0
     whole = trimesh.load(fm.write_mesh(m, tmp_path / "t.stl"), force="mesh")
     assert not whole.is_watertight  # pieces touch along fold lines: no claim of one solid
+    one = trimesh.load(fm.write_mesh(fm.sheet_mesh(catalogue.get("SP"), 0.3, 1, 1, thickness=0.5), tmp_path / "s.stl"),
+                       force="mesh")
+    assert one.is_watertight and one.is_volume and len(one.split(only_watertight=True)) == 1  # the default: one solid
 
 
 def _check_gltf(path: Path) -> None:

@@ -8,7 +8,7 @@ Layers of this package (imports point one way, toward the core):
 * :mod:`kiriskin.fab.writers` — one small module per cut-file format (SVG, DXF, PDF)
   behind a registry: :func:`kiriskin.fab.writers.write`.
 * :mod:`kiriskin.fab.mesh` — triangle meshes of the folded sheet and tube at any θ,
-  optionally with thickness (watertight), and their writers (STL, OBJ, glTF, VTK, PVD).
+  optionally with thickness (one watertight solid), and their writers (STL, OBJ, glTF, VTK, PVD).
 * :mod:`kiriskin.fab.pictures` — 3D snapshots and animations (matplotlib).
 
 Operation layers of every layout (the stable, machine-readable interface):

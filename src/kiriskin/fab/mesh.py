@@ -8,10 +8,14 @@ shared by the pattern's combinatorics (a pivot is one vertex of its two panels a
 four flaps, a tip one vertex of its two flaps), never by merging coincident
 coordinates. Surface pieces are wound counter-clockwise seen from the side the pop-ups rise
 to (+z; outward on a tube), so the winding is consistent across shared edges. With
-``thickness`` every piece becomes a closed prism of that thickness about its mid-surface
-(own vertices, outward-oriented): each piece is watertight, but pieces touch along their fold
-lines, so a tool that merges equal coordinates (any STL reader) sees edges of four triangles
-and the whole is *not* one watertight solid (:func:`closed_pieces` counts the shells).
+``thickness`` the sheet (or tube) becomes **one closed, outward-oriented 2-manifold**: the
+surface with coincident points merged and T-junctions split (a flap's fold line ends inside
+its panel's edge) is offset by half the thickness to each side (least-squares offsets that keep
+the thickness across folds) and closed along its boundary, so an STL reader that merges equal
+coordinates finds it watertight, a volume, one body (:func:`_solid`). This needs one thickness
+and a state where no two pieces lie on each other; at the end of the fold (a hinge folded
+flat) or with a separate ``panel_thickness`` (or ``solid=False``) every piece is a closed prism
+instead, and those touch along their fold lines (:func:`closed_pieces` counts them).
 
 The tube mesh wraps ``n_axial × n_circ`` cells (the cell's x is the axis) onto the
 regular ``2·n_circ``-gon prism whose faces are the panel rows: at θ the lattice stays
@@ -185,18 +189,201 @@ def _check_thickness(name: str, t):
     return float(t)
 
 
+#: a solid's vertex offset is at most thickness / (2 MITER_COS_MIN) long (sharp folds)
+MITER_COS_MIN = 0.3
+
+
+def merge_coincident(points: np.ndarray, triangles: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points closer than ``tol`` made one vertex (what an STL reader does); returns
+    ``(points, triangles)`` with the first point of each group kept."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    n = len(points)
+    pairs = cKDTree(points).query_pairs(tol, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    first = np.full(label.max() + 1, n)
+    np.minimum.at(first, label, np.arange(n))
+    order = np.argsort(first)  # new vertex ids in the order of their first point
+    new_id = np.empty_like(order)
+    new_id[order] = np.arange(len(order))
+    return points[first[order]], new_id[label][triangles]
+
+
+def split_t_junctions(points: np.ndarray, triangles: np.ndarray, tol: float, *,
+                      passes: int = 32) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles with every T-junction removed: a vertex lying inside a boundary edge of
+    another triangle (a flap's fold-line end on a panel's edge) splits that triangle in two,
+    so the two pieces share the edge. Returns the new triangles (same points) and, for each,
+    the index of the triangle it came from."""
+    from scipy.spatial import cKDTree
+
+    T = np.asarray(triangles)
+    P = np.asarray(points, float)
+    src = np.arange(len(T))
+    for _ in range(passes):
+        directed = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
+        _, inv, cnt = np.unique(np.sort(directed, axis=1), axis=0, return_inverse=True, return_counts=True)
+        bnd = np.flatnonzero(cnt[inv.ravel()] == 1)
+        if bnd.size == 0:
+            return T, src
+        a, b = directed[bnd, 0], directed[bnd, 1]
+        bverts = np.unique(directed[bnd])
+        ab = P[b] - P[a]
+        length = np.linalg.norm(ab, axis=1)
+        near = cKDTree(P[bverts]).query_ball_point(0.5 * (P[a] + P[b]), 0.5 * length + tol)
+        sizes = np.fromiter((len(c) for c in near), np.int64, len(near))
+        if sizes.sum() == 0:
+            return T, src
+        e = np.repeat(np.arange(len(bnd)), sizes)
+        c = bverts[np.concatenate([np.asarray(x, np.int64) for x in near if len(x)])]
+        s = np.einsum("ij,ij->i", P[c] - P[a[e]], ab[e]) / length[e] ** 2
+        dist = np.linalg.norm(P[c] - P[a[e]] - s[:, None] * ab[e], axis=1)
+        ok = (c != a[e]) & (c != b[e]) & (dist <= tol) & (s * length[e] > tol) & ((1 - s) * length[e] > tol)
+        if not ok.any():
+            return T, src
+        e, c, s = e[ok], c[ok], s[ok]
+        first = np.lexsort((s, e))  # per edge the junction nearest its start
+        e, c = e[first], c[first]
+        keep_e = np.r_[True, e[1:] != e[:-1]]
+        e, c = e[keep_e], c[keep_e]
+        face, slot = bnd[e] % len(T), bnd[e] // len(T)
+        _, one = np.unique(face, return_index=True)  # one split per triangle and pass
+        face, slot, c = face[one], slot[one], c[one]
+        x, y, z = T[face, slot], T[face, (slot + 1) % 3], T[face, (slot + 2) % 3]
+        keep = np.ones(len(T), bool)
+        keep[face] = False
+        T = np.concatenate([T[keep], np.stack([x, c, z], axis=1), np.stack([c, y, z], axis=1)])
+        src = np.concatenate([src[keep], src[face], src[face]])
+    raise bad_value("mesh", f"no T-junction left after {passes} passes", "a mesh with more", cls=DataFormatError)
+
+
+def _solid(surf: Mesh, thickness: float, tol: float) -> Mesh | None:
+    """One closed, outward-oriented 2-manifold of ``thickness`` about the surface ``surf``.
+
+    The surface (its coincident points merged, its T-junctions split) is offset by ``±o`` at each vertex, ``o`` the
+    least-squares point at distance ``thickness/2`` from the planes of its faces (the face
+    normal on a flat part, the miter point on a fold: the skin keeps its thickness across
+    folds; at most ``thickness / (2 MITER_COS_MIN)`` long), and its boundary edges are closed
+    by walls. ``None``
+    when the merged surface is not an oriented 2-manifold with boundary (a state where pieces
+    lie on each other, e.g. a hinge folded flat at the end of the fold).
+    """
+    P, T = merge_coincident(surf.points, surf.triangles, tol)
+    if np.any((T[:, 0] == T[:, 1]) | (T[:, 1] == T[:, 2]) | (T[:, 2] == T[:, 0])):
+        return None
+    T, origin = split_t_junctions(P, T, tol)
+    directed = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
+    face_of = np.tile(np.arange(len(T)), 3)
+    _, dcount = np.unique(directed, axis=0, return_counts=True)
+    und, inverse, ucount = np.unique(np.sort(directed, axis=1), axis=0, return_inverse=True, return_counts=True)
+    if dcount.max() > 1 or ucount.max() > 2:
+        return None
+    if not _vertices_manifold(T, len(P)):
+        return None
+    v = P[T]
+    fn = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    fn /= np.linalg.norm(fn, axis=1, keepdims=True)
+    # offset of each vertex: o with o . n_f = thickness/2 for its faces (least squares, angle-weighted;
+    # the minimum-norm solution where the faces span fewer than 3 directions: the face normal on a
+    # flat part, the miter point on a fold), at most thickness / (2 MITER_COS_MIN) long
+    A = np.zeros((len(P), 3, 3))
+    rhs = np.zeros((len(P), 3))
+    for i in range(3):
+        a, b = v[:, (i + 1) % 3] - v[:, i], v[:, (i + 2) % 3] - v[:, i]
+        ang = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
+        np.add.at(A, T[:, i], ang[:, None, None] * fn[:, :, None] * fn[:, None, :])
+        np.add.at(rhs, T[:, i], ang[:, None] * fn)
+    offset = np.einsum("vij,vj->vi", np.linalg.pinv(A, rcond=1e-8, hermitian=True), 0.5 * thickness * rhs)
+    length = np.linalg.norm(offset, axis=1, keepdims=True)
+    offset *= np.minimum(1.0, 0.5 * thickness / MITER_COS_MIN / length)
+    n = len(P)
+    points = np.concatenate([P + offset, P - offset])
+    boundary = ucount[inverse.ravel()] == 1
+    a, b = directed[boundary, 0], directed[boundary, 1]
+    walls = np.concatenate([np.stack([b, a, a + n], axis=1), np.stack([b, a + n, b + n], axis=1)])
+    tris = np.concatenate([T, T[:, ::-1] + n, walls])
+    src = origin[np.concatenate([np.arange(len(T)), np.arange(len(T)), face_of[boundary], face_of[boundary]])]
+    meta = dict(surf.meta, solid=True)
+    return Mesh(points, tris.astype(np.int64), surf.kind[src], surf.hinge_type[src], surf.piece[src], surf.name,
+                surf.theta, meta)
+
+
+def _vertices_manifold(T: np.ndarray, n: int) -> bool:
+    """Every vertex's triangles form one fan joined through its edges (no pinched vertex).
+
+    Corners ``3 t + k`` (vertex ``T[t, k]`` of triangle ``t``) of one vertex are joined when
+    their triangles share an edge at that vertex; a vertex is manifold if its corners are one
+    connected component. ``T`` must have every edge in at most two triangles.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    edges = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
+    tri = np.tile(np.arange(len(T)), 3)
+    key = np.sort(edges, axis=1)
+    order = np.lexsort((key[:, 1], key[:, 0]))
+    ks, ts = key[order], tri[order]
+    same = np.all(ks[1:] == ks[:-1], axis=1)
+    t1, t2, shared = ts[:-1][same], ts[1:][same], ks[:-1][same]
+
+    def corner(t, v):
+        return 3 * t + np.argmax(T[t] == v[:, None], axis=1)
+
+    rows = np.concatenate([corner(t1, shared[:, 0]), corner(t1, shared[:, 1])])
+    cols = np.concatenate([corner(t2, shared[:, 0]), corner(t2, shared[:, 1])])
+    m = 3 * len(T)
+    _, comp = connected_components(coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(m, m)), directed=False)
+    fans = np.unique(np.stack([T.ravel(), comp], axis=1), axis=0)
+    return bool(len(fans) == len(np.unique(T.ravel())))
+
+
 def _lat3(c: Configuration, cell) -> np.ndarray:
     v = np.asarray(cell, float) @ c.lattice
     return np.array([v[0], v[1], 0.0])
 
 
+def _one_solid(build, t: float | None, tp: float | None, solid: bool | None, size: float) -> Mesh | None:
+    """The thick mesh as one solid (:func:`_solid`) when asked for and possible, else ``None``
+    (the caller then builds closed pieces); ``solid=True`` raises when it is not possible."""
+    if solid is not None and not isinstance(solid, bool):
+        raise bad_value("solid", "True, False or None", solid)
+    if t is None:
+        if solid:
+            raise bad_value("solid", "a thickness given (a surface has no volume)", solid)
+        return None
+    if solid is False:
+        return None
+    if tp != t:
+        if solid:
+            raise bad_value("solid", "panel_thickness equal to thickness (one skin thickness)", (t, tp))
+        return None
+    surf = build()
+    out = _solid(surf, t, SOLID_MERGE_REL * size)
+    if out is None and solid:
+        raise bad_value("solid", "a state where no two pieces lie on each other (here a hinge is folded flat)",
+                        surf.theta)
+    if out is not None:
+        out.meta.update(thickness=t, panel_thickness=tp)
+    return out
+
+
+#: points of the surface closer than this times the cell size are one vertex of the solid
+SOLID_MERGE_REL = 1e-6
+
+
 def sheet_mesh(design: Design, theta: float, n: int = 1, m: int = 1, *, L: float | None = None,
                Lx: float | None = None, Ly: float | None = None, thickness: float | None = None,
-               panel_thickness: float | None = None, orient: bool = True) -> Mesh:
+               panel_thickness: float | None = None, orient: bool = True, solid: bool | None = None) -> Mesh:
     """Mesh of an ``n × m`` sheet folded to θ (mm); see the module docstring.
 
-    ``thickness`` (mm) makes every piece a closed prism; ``panel_thickness`` (mm,
-    default ``thickness``) gives the panels their own (e.g. 0.5 mm stiffening panels).
+    ``thickness`` (mm) gives the skin a thickness: by default (``solid=None``) the whole sheet
+    is one closed 2-manifold (:func:`_solid`) when that is possible — one thickness, no two
+    pieces lying on each other — else every piece is a closed prism; ``solid=False`` always
+    gives the prisms, ``solid=True`` insists on one solid. ``panel_thickness`` (mm, default
+    ``thickness``) gives the panels their own (e.g. 0.5 mm stiffening panels; prisms).
     ``orient=False`` keeps every piece in the pattern's vertex order (the same vertex
     numbering at every θ) instead of winding it to face +z.
     """
@@ -205,6 +392,9 @@ def sheet_mesh(design: Design, theta: float, n: int = 1, m: int = 1, *, L: float
     tp = _check_thickness("panel_thickness", panel_thickness) if panel_thickness is not None else t
     if tp is not None and t is None:
         raise bad_value("thickness", "given whenever panel_thickness is", thickness)
+    one = _one_solid(lambda: sheet_mesh(d, theta, n, m), t, tp, solid, max(d.Lx, d.Ly))
+    if one is not None:
+        return one
     c = configure(d, theta)
     parts = sheet_parts(n, m)
     b = _Builder(tol=1e-9 * max(d.Lx, d.Ly), up=(lambda centre: _UP) if orient else None)
@@ -283,11 +473,16 @@ def _row(cell, p: int) -> int:
 
 def tube_mesh(design: Design, theta: float, n_circ: int = 4, n_axial: int = 5, *, L: float | None = None,
               Lx: float | None = None, Ly: float | None = None, thickness: float | None = None,
-              panel_thickness: float | None = None) -> Mesh:
-    """Mesh of the folded tube (``n_axial`` cells along x, ``n_circ`` around), mm."""
+              panel_thickness: float | None = None, solid: bool | None = None) -> Mesh:
+    """Mesh of the folded tube (``n_axial`` cells along x, ``n_circ`` around), mm; ``thickness``,
+    ``panel_thickness`` and ``solid`` as for :func:`sheet_mesh` (the solid's outside faces
+    away from the axis)."""
     d = _scaled_design(design, L, Lx, Ly)
     t = _check_thickness("thickness", thickness)
     tp = _check_thickness("panel_thickness", panel_thickness) if panel_thickness is not None else t
+    one = _one_solid(lambda: tube_mesh(d, theta, n_circ, n_axial), t, tp, solid, max(d.Lx, d.Ly))
+    if one is not None:
+        return one
     c = configure(d, theta)
     if not d.has_global_mechanism and theta > 0:
         raise bad_value("design", "a design with the global mechanism to fold a closed tube at theta > 0",
