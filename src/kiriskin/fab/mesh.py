@@ -285,7 +285,10 @@ def _solid(surf: Mesh, thickness: float, tol: float) -> Mesh | None:
         return None
     v = P[T]
     fn = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
-    fn /= np.linalg.norm(fn, axis=1, keepdims=True)
+    twice_area = np.linalg.norm(fn, axis=1, keepdims=True)
+    if not np.all(np.isfinite(fn)) or np.any(twice_area <= (tol * tol)):  # a sliver has no normal
+        return None
+    fn /= twice_area
     # offset of each vertex: o with o . n_f = thickness/2 for its faces (least squares, angle-weighted;
     # the minimum-norm solution where the faces span fewer than 3 directions: the face normal on a
     # flat part, the miter point on a fold), at most thickness / (2 MITER_COS_MIN) long
