@@ -1,5 +1,6 @@
 """npm packages the tests need (the Khronos glTF validator, FOLD's own library): installed with
-``npm install --prefix`` into pytest's cache directory (once per clean machine), run by small node
+``npm install --prefix`` into pytest's cache directory (once per clean machine; the temporary
+directory without the cache plugin), run by small node
 scripts the tests write. Skipped with the reason only when node or npm is absent."""
 
 from __future__ import annotations
@@ -21,7 +22,14 @@ def npm_prefix(config, package: str) -> Path:
     if node is None or npm is None:
         pytest.skip(f"node/npm are not installed: cannot run the npm package {package!r}")
     version = PINNED[package]
-    prefix = Path(config.cache.mkdir(f"npm-{package}-{version}"))
+    name = f"npm-{package}-{version}"
+    if getattr(config, "cache", None) is not None:
+        prefix = Path(config.cache.mkdir(name))
+    else:  # pytest -p no:cacheprovider (make test-min): a folder of the temporary directory
+        import tempfile
+
+        prefix = Path(tempfile.gettempdir()) / f"kiriskin-{name}"
+        prefix.mkdir(exist_ok=True)
     manifest = prefix / "node_modules" / package / "package.json"
     if manifest.is_file() and json.loads(manifest.read_text()).get("version") == version:
         return prefix
