@@ -37,14 +37,24 @@ def run(args) -> int:
 
     if args.n < 2:
         raise bad_value("-n", "an integer >= 2", args.n)
+    from kiriskin.cli._common import ticking_progress
+
     build = maps.fig11a if args.study == "a" else maps.fig11b
     boundaries = ("periodic", "single-cell") if args.boundary == "both" else (args.boundary,)
-    nms = [build(args.n, boundary=b) for b in boundaries]
-    if args.output:
-        if len(nms) > 1:
-            maps.draw_side_by_side(nms, args.output)
-        else:
-            maps.draw(nms[0], args.output, markers=True)
+    # batched classifications: the bar counts them (and the figure) and keeps its clock moving
+    with ticking_progress(args, desc=f"Fig. 11({args.study}): {args.n ** 4} designs", unit=" steps",
+                          total=len(boundaries) + (1 if args.output else 0)) as bar:
+        nms = []
+        for b in boundaries:
+            nms.append(build(args.n, boundary=b))
+            bar.update(1)
+            bar.set_postfix_str(f"{b} classified", refresh=False)
+        if args.output:
+            if len(nms) > 1:
+                maps.draw_side_by_side(nms, args.output)
+            else:
+                maps.draw(nms[0], args.output, markers=True)
+            bar.update(1)
     if args.json:
         rec = {b: _record(nm) for b, nm in zip(boundaries, nms)}
         if len(nms) == 1:
