@@ -243,6 +243,14 @@ def _initial_stiffness(problem: Problem) -> float:
     return 1.0 / flex if flex > 0 else 0.0
 
 
+#: Newton iterations an increment of a tube *as a specimen* may take and still let the next one
+#: grow (:func:`~kiriskin.sim.newton.solve_newton`'s ``fast_iter``; 4 elsewhere). Its tape bands'
+#: soft substrate quads make every increment past the first cut (~10 mm on the 5 × 4 SN tube) take 5
+#: iterations, so with 4 the step never grew back: 154 increments, 903 iterations, 93 s to 20 mm;
+#: with 6, 29 increments, 300 iterations, 33 s, the same force at 20 mm to 1e-12 (2-core machine).
+SPECIMEN_FAST_ITER = 6
+
+
 def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Preset = PETG_PANELS,
              fold_k: float | None = None, ridge_ratio: float | None = None, displacement: float = 20.0,
              n_increments: int = 40, imperfection: float = 0.02, ends: Literal["hinged", "clamped"] = "hinged",
@@ -287,7 +295,10 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
     if control == "displacement":
         # with jumps, an increment that diverges is given up at once (not after max_iter): most of a
         # thin skin's time went to such increments before each jump (docs/simulator.md)
-        path = solve_newton(problem, displacement, n_steps=n_increments, snap=snap, give_up=snap, on_increment=cb)
+        spec = km.preset.specimen
+        fast = SPECIMEN_FAST_ITER if spec is not None and not spec.is_rigid else 4
+        path = solve_newton(problem, displacement, n_steps=n_increments, snap=snap, give_up=snap, fast_iter=fast,
+                            on_increment=cb)
     else:
         path = solve_mgdcm(problem, lam_bar=displacement / n_increments, n_steps=8 * n_increments,
                            stop=lambda z, lam: lam >= displacement, on_increment=cb)

@@ -83,14 +83,14 @@ def run_one(design: str, panels: bool, out: Path, *, n_axial: int = 5, n_circ: i
     """Run one tube into ``out`` (CSV streamed, then its NPZ snapshots and JSON; see the module)."""
     from kiriskin import catalogue
     from kiriskin.sim.analysis import run_tube
-    from kiriskin.sim.calibration import PETG_NO_PANELS, PETG_PANELS
+    from kiriskin.sim.calibration import PETG_NO_PANELS, PETG_SPECIMEN
     from kiriskin.sim.report import CsvStream
 
     name = tube_name(design, panels)
     start = time.perf_counter()
     with CsvStream(out / f"{name}.csv", "tube") as stream:
         r = run_tube(catalogue.get(design), n_axial=n_axial, n_circ=n_circ,
-                     preset=PETG_PANELS if panels else PETG_NO_PANELS, displacement=displacement,
+                     preset=PETG_SPECIMEN if panels else PETG_NO_PANELS, displacement=displacement,
                      n_increments=n_increments, on_increment=stream.write)
     seconds = time.perf_counter() - start
     o = r.obs
