@@ -234,3 +234,21 @@ def test_5x4_sn_specimen_tube_reaches_2_cm_below_yield_and_its_middle_cells_foll
             assert th == pytest.approx(np.interp(ex, eps_grid, grid), rel=THETA_RTOL)
             checked += 1
     assert checked >= 5
+
+
+def test_a_panel_too_small_for_the_tape_band_gets_a_narrower_one():
+    """A 10 × 1 rectangle's short edges vanish at a 0.5 mm offset, a 10 × 10 square's at 5 mm
+    (analytic); the band is BAND_FILL of that where it is below the width asked. Every catalogue
+    tube builds as a specimen (AP's short-edged panels flipped at 1 mm before), and no offset
+    edge turns round."""
+    from kiriskin.sim import specimen
+    from kiriskin.sim.kirigami import build
+
+    square = np.array([[0, 0], [10, 0], [10, 10], [0, 10.0]])
+    strip = np.array([[0, 0], [10, 0], [10, 1], [0, 1.0]])
+    assert specimen.band_width(square, 1.0) == 1.0
+    assert specimen.band_width(strip, 1.0) == pytest.approx(specimen.BAND_FILL * 0.5, rel=1e-12)
+    assert specimen.band_width(strip[::-1], 1.0) == pytest.approx(specimen.BAND_FILL * 0.5, rel=1e-12)
+    for name in ("SN", "SP", "AN", "AP", "FIG4"):
+        km = build(catalogue.get(name), "tube", 2, 4, preset=PETG_SPECIMEN)
+        assert km.model.n_nodes > build(catalogue.get(name), "tube", 2, 4, preset=PETG_PANELS).model.n_nodes

@@ -86,12 +86,33 @@ def strip_edges(pl) -> tuple[np.ndarray, np.ndarray]:
 
 def _inward_offset(P: np.ndarray, width: float) -> np.ndarray:
     """The polygon ``P`` (k, 2) offset inward by ``width`` (mitred corners; either orientation)."""
+    return P + width * _offset_directions(P)
+
+
+def _offset_directions(P: np.ndarray) -> np.ndarray:
+    """Per vertex of ``P`` (k, 2), the move of a unit inward mitred offset (either orientation)."""
     area2 = np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1])
     e = np.roll(P, -1, axis=0) - P  # edge j: P[j] -> P[j+1]
     t = e / np.linalg.norm(e, axis=1, keepdims=True)
     n = np.sign(area2) * np.column_stack([-t[:, 1], t[:, 0]])  # inward (left of a counter-clockwise edge)
     n_prev = np.roll(n, 1, axis=0)  # the edge ending at vertex j
-    return P + width * (n + n_prev) / (1.0 + np.sum(n * n_prev, axis=1))[:, None]
+    return (n + n_prev) / (1.0 + np.sum(n * n_prev, axis=1))[:, None]
+
+
+#: A panel too small for the tape band gets a narrower one: this fraction of the width at which
+#: its shortest edge would vanish (the offset edge ``e + w (D_{j+1} - D_j)`` shrinks linearly in w).
+BAND_FILL = 0.5
+
+
+def band_width(P: np.ndarray, width: float) -> float:
+    """The band width a panel ``P`` (k, 2) gets: ``width``, or :data:`BAND_FILL` of the width at
+    which an edge of its inward offset would vanish if that is smaller (short octagon edges)."""
+    D = _offset_directions(P)
+    e = np.roll(P, -1, axis=0) - P
+    shrink = -np.sum(e * (np.roll(D, -1, axis=0) - D), axis=1)  # d|e|²/dw / 2 along the edge
+    with np.errstate(divide="ignore"):
+        limit = np.where(shrink > 0, np.sum(e * e, axis=1) / shrink, np.inf)
+    return float(min(width, BAND_FILL * limit.min()))
 
 
 def add_tape_bands(pl, width: float, substrate: float, period: float | None = None) -> list[int]:
@@ -102,8 +123,9 @@ def add_tape_bands(pl, width: float, substrate: float, period: float | None = No
     with the substrate's thickness and the panels' bar group. ``period``: a tube's
     circumference (mm), across which a panel's flat vertices may lie (they are unwrapped
     around its first vertex before the offset).
-    Returns the quads' polygon indices. Raises :class:`~kiriskin.errors.DesignError` if a panel is too small for
-    the band.
+    A panel too small for the band gets a narrower one (:func:`band_width`; e.g. the short-edged
+    panels of AP). Returns the quads' polygon indices. Raises :class:`~kiriskin.errors.DesignError`
+    if a band still flips an edge (a check that cannot trigger after :func:`band_width`).
     """
     bands: list[int] = []
     new_X, new_flat = [], []
@@ -113,7 +135,7 @@ def add_tape_bands(pl, width: float, substrate: float, period: float | None = No
         P = pl.flat[poly, :2].copy()
         if period:  # a tube closes on itself without image nodes: unwrap y around the first vertex
             P[:, 1] = P[0, 1] + np.mod(P[:, 1] - P[0, 1] + 0.5 * period, period) - 0.5 * period
-        inner = _inward_offset(P, width)
+        inner = _inward_offset(P, band_width(P, width))
         e0 = np.roll(P, -1, axis=0) - P
         e1 = np.roll(inner, -1, axis=0) - inner
         if np.any(np.sum(e0 * e1, axis=1) <= 0) or np.any(np.linalg.norm(e1, axis=1) < LINE_TOL):
