@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from kiriskin.cli import main
@@ -123,6 +123,10 @@ def random_frameworks(draw):
     n = draw(st.integers(3, 8))
     coords = draw(st.lists(st.floats(-3, 3, allow_nan=False), min_size=n * d, max_size=n * d))
     X = np.array(coords).reshape(n, d)
+    # distinct nodes: two nodes 2e-7 apart made the trivial rotations' round-off 1/2e-7 times larger
+    # (|C R| = 6e-11 against 1e-11) without any bar between them — a degenerate framework, not a bug
+    gaps = np.linalg.norm(X[:, None] - X[None], axis=-1)[np.triu_indices(n, 1)]
+    assume(gaps.min() > 1e-2)
     pairs = [(i, j) for i in range(n) for j in range(i + 1, n) if np.linalg.norm(X[i] - X[j]) > 1e-2]
     chosen = draw(st.lists(st.sampled_from(pairs), unique=True, min_size=1, max_size=len(pairs))) if pairs else []
     n_fix = draw(st.integers(0, min(4, n * d)))
