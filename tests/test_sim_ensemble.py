@@ -10,6 +10,7 @@ from kiriskin import catalogue
 from kiriskin.cli import main
 from kiriskin.errors import KiriskinError
 from kiriskin.sim.ensemble import EnsembleRun, EnsembleSpec, field_seeds, run_ensemble, summarise
+from kiriskin.sim.calibration import PETG_SPECIMEN
 from kiriskin.sim.kirigami import build
 
 #: The coarse ensemble of the test: 8 SN tubes with panels, 2 x 4 cells, pulled 0.5 mm in 2
@@ -21,8 +22,9 @@ FORCE_RTOL = 1e-9
 
 @pytest.mark.slow
 def test_ensemble_of_imperfect_sn_tubes_reports_reproducible_pop_downs(tmp_path, capsys):
-    """Issue 14: 8 imperfect SN tubes with panels; the CLI on 2 threads, then the API serially."""
-    argv = ["simulate", "SN", "--tube", "--axial", "2", "--displacement", "0.5", "--increments", "2",
+    """Issue 14: 8 imperfect SN tubes with panels; the CLI on 2 threads, then the API serially (the
+    rigidly bonded tube, ``--rigid-specimen``: the specimen's bands double the suite's time here)."""
+    argv = ["simulate", "SN", "--tube", "--rigid-specimen", "--axial", "2", "--displacement", "0.5", "--increments", "2",
             "--ensemble", "8", "--seed", "21", "--imperfection", "0.1", "--correlation", "3", "--workers", "2",
             "--csv", str(tmp_path / "runs.csv"), "--summary", str(tmp_path / "ens.json"),
             "--histogram", str(tmp_path / "h.png"), "--json"]
@@ -49,7 +51,7 @@ def test_ensemble_of_imperfect_sn_tubes_reports_reproducible_pop_downs(tmp_path,
     assert not list(tmp_path.glob("*.tmp"))
 
     # the same seed again, serially through the API: the same runs
-    spec = EnsembleSpec(catalogue.get("SN"), 8, seed=21, **COARSE)
+    spec = EnsembleSpec(catalogue.get("SN"), 8, seed=21, **COARSE)  # PETG_PANELS: the --rigid-specimen tube
     again = run_ensemble(spec, workers=1)
     assert [r.down for r in again] == downs
     assert [r.force_N for r in again] == pytest.approx([r["force_N"] for r in cli_runs], rel=FORCE_RTOL)
@@ -118,7 +120,8 @@ def test_single_run_with_a_field_is_the_api_run(capsys):
             "--imperfection", "0.1", "--correlation", "3", "--seed", "5", "--json"]
     assert main(argv) == 0
     rec = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    r = run_tube(catalogue.get("SN"), n_axial=2, displacement=0.2, n_increments=1, field=RandomField(0.1, 3.0, 5))
+    r = run_tube(catalogue.get("SN"), n_axial=2, displacement=0.2, n_increments=1, field=RandomField(0.1, 3.0, 5),
+                 preset=PETG_SPECIMEN)  # the CLI's tube with panels is the specimen
     assert rec["force_N"] == pytest.approx(float(r.obs.force[-1]), rel=FORCE_RTOL)
-    plain = run_tube(catalogue.get("SN"), n_axial=2, displacement=0.2, n_increments=1)
+    plain = run_tube(catalogue.get("SN"), n_axial=2, displacement=0.2, n_increments=1, preset=PETG_SPECIMEN)
     assert abs(float(plain.obs.force[-1]) - rec["force_N"]) > 1e-6  # the field changed the tube

@@ -238,6 +238,10 @@ def test_tube_without_panels_buckles_locally_with_a_jagged_force_curve():
 
     assert _drops(t.force) >= 5 and len(t.jumps) >= 5  # jagged: limit points passed by jumps
     assert _drops(s.force) == 0 and len(s.jumps) == 0
+    # the same read by the jaggedness measure (kiriskin.sim.jaggedness, the paper-tube tables)
+    from kiriskin.sim.jaggedness import force_drops
+
+    assert force_drops(t.displacement, t.force).count > 0 and force_drops(s.displacement, s.force).count == 0
     assert t.distortion[-1] > 0.1 and s.distortion[-1] < 0.01  # mm: buckled panels vs rigid ones
     assert bending_share(t) > 0.25 and bending_share(s) < 0.02  # panels bend vs hinges fold
 

@@ -99,10 +99,13 @@ def test_tape_band_is_a_mitred_ring_whose_stiffness_is_two_bands_in_series():
     np.testing.assert_allclose(pl.flat[pl.polys[0], :2], _rect(b, a - b, b, a - b)[:, :2])  # each edge in by b
     assert k == pytest.approx(E_GRIPPED * T_SUB * a / b / 2, rel=BAND_RTOL)
     assert _band_stiffness(a, b / 2)[2] == pytest.approx(2 * k, rel=0.03)  # a band: stiffness ∝ 1 / width
+    # a band that would close the panel (a/2 on an a-square) narrows to BAND_FILL of that width
     X = _rect(0, a, 0, a)
-    with pytest.raises(DesignError, match="tape_band"):
-        specimen.add_tape_bands(SimpleNamespace(X=X.copy(), flat=X.copy(), polys=[[0, 1, 2, 3]], skin_polys=[0],
-                                                keys=[None] * 4, poly_t=[T_PANEL], poly_group=[0]), a / 2, T_SUB)
+    small = SimpleNamespace(X=X.copy(), flat=X.copy(), polys=[[0, 1, 2, 3]], skin_polys=[0], keys=[None] * 4,
+                            poly_t=[T_PANEL], poly_group=[0])
+    specimen.add_tape_bands(small, a / 2, T_SUB)
+    w = specimen.BAND_FILL * a / 2
+    np.testing.assert_allclose(small.flat[small.polys[0], :2], _rect(w, a - w, w, a - w)[:, :2])
 
 
 def test_crease_factor_scales_the_fold_springs_and_the_fold_line_bars_only():

@@ -201,8 +201,9 @@ def plot_fig8(records: list[TubeRecord], out: Path) -> Path:
             a_pan.set_ylabel("z (mm)")
             af.legend(fontsize=8)
     f = out / "paper_tubes_fig8.png"
-    with atomic_path(f) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+    from kiriskin.figures import save_figure
+
+    save_figure(fig, f, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return f
 
