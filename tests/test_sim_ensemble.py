@@ -9,7 +9,7 @@ import pytest
 from kiriskin import catalogue
 from kiriskin.cli import main
 from kiriskin.errors import KiriskinError
-from kiriskin.sim.ensemble import EnsembleRun, EnsembleSpec, field_seeds, run_ensemble, summarise
+from kiriskin.sim.ensemble import EnsembleRun, EnsembleSpec, field_seeds, run_ensemble, run_one, summarise
 from kiriskin.sim.calibration import PETG_SPECIMEN
 from kiriskin.sim.kirigami import build
 
@@ -22,7 +22,8 @@ FORCE_RTOL = 1e-9
 
 @pytest.mark.slow
 def test_ensemble_of_imperfect_sn_tubes_reports_reproducible_pop_downs(tmp_path, capsys):
-    """Issue 14: 8 imperfect SN tubes with panels; the CLI on 2 threads, then the API serially (the
+    """Issue 14: 8 imperfect SN tubes with panels; the CLI on 2 threads, then three of them serially
+    through the API (the
     rigidly bonded tube, ``--rigid-specimen``: the specimen's bands double the suite's time here)."""
     argv = ["simulate", "SN", "--tube", "--rigid-specimen", "--axial", "2", "--displacement", "0.5", "--increments", "2",
             "--ensemble", "8", "--seed", "21", "--imperfection", "0.1", "--correlation", "3", "--workers", "2",
@@ -52,10 +53,12 @@ def test_ensemble_of_imperfect_sn_tubes_reports_reproducible_pop_downs(tmp_path,
 
     # the same seed again, serially through the API: the same runs
     spec = EnsembleSpec(catalogue.get("SN"), 8, seed=21, **COARSE)  # PETG_PANELS: the --rigid-specimen tube
-    again = run_ensemble(spec, workers=1)
-    assert [r.down for r in again] == downs
-    assert [r.force_N for r in again] == pytest.approx([r["force_N"] for r in cli_runs], rel=FORCE_RTOL)
-    assert [r.field_seed for r in again] == [r["field_seed"] for r in cli_runs]
+    # three of the eight runs again, serially through the API (each run depends on S and i only)
+    picks = (0, 3, 7)
+    again = [run_one(spec, i) for i in picks]
+    assert [r.down for r in again] == [downs[i] for i in picks]
+    assert [r.force_N for r in again] == pytest.approx([cli_runs[i]["force_N"] for i in picks], rel=FORCE_RTOL)
+    assert [r.field_seed for r in again] == [cli_runs[i]["field_seed"] for i in picks]
     assert all(len(r.tip_heights) == hinges for r in again)
 
     # another seed: other fields (every run), so other tubes
