@@ -30,6 +30,7 @@ True
 
 from __future__ import annotations
 
+import threading
 from contextlib import contextmanager
 
 import numpy as np
@@ -84,16 +85,23 @@ def cvxopt_module():
     return cvxopt
 
 
+#: CHOLMOD's options are one global dict of cvxopt: calls from several threads (an ensemble or a
+#: map on the thread executor) take turns, so no thread restores the options under another's call.
+_CHOLMOD_LOCK = threading.RLock()
+
+
 @contextmanager
 def _cholmod_options(cholmod):
-    """CHOLMOD options of this module for one call, the caller's (a global dict) restored after it."""
-    old = dict(cholmod.options)
-    cholmod.options.update(_CHOLMOD_OPTIONS)
-    try:
-        yield cholmod
-    finally:
-        cholmod.options.clear()
-        cholmod.options.update(old)
+    """CHOLMOD options of this module for one call, the caller's (a global dict) restored after it;
+    one thread at a time (:data:`_CHOLMOD_LOCK`)."""
+    with _CHOLMOD_LOCK:
+        old = dict(cholmod.options)
+        cholmod.options.update(_CHOLMOD_OPTIONS)
+        try:
+            yield cholmod
+        finally:
+            cholmod.options.clear()
+            cholmod.options.update(old)
 
 
 def lower_positions(indptr: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
