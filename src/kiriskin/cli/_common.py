@@ -126,3 +126,16 @@ def key_values(items, option: str) -> dict[str, str]:
             raise bad_value(option, "NAME=VALUE", item)
         out[name.strip()] = value.strip()
     return out
+
+
+def study_with_evaluator(study, args):
+    """``study`` with the ``--evaluate`` / ``--evaluator-option NAME=VALUE`` of ``map`` and
+    ``optimum`` put in (options given with the study's own evaluator add to the study's)."""
+    if not (args.evaluate or args.evaluator_option):
+        return study
+    from kiriskin.maps import presets
+
+    options = key_values(args.evaluator_option, "--evaluator-option") or None
+    if options is not None and not args.evaluate:
+        options = {**dict(study.evaluator_options), **options}
+    return presets.with_evaluator(study, args.evaluate or study.evaluator, options)

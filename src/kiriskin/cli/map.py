@@ -37,13 +37,9 @@ def run(args) -> int:
     from kiriskin.maps import presets, store
 
     study = presets.resolve(args.study, resolution=args.resolution)
-    if args.evaluate or args.evaluator_option:
-        from kiriskin.cli._common import key_values
+    from kiriskin.cli._common import study_with_evaluator
 
-        options = key_values(args.evaluator_option, "--evaluator-option") or None
-        if options is not None:
-            options = {**dict(study.evaluator_options), **options} if not args.evaluate else options
-        study = presets.with_evaluator(study, args.evaluate or study.evaluator, options)
+    study = study_with_evaluator(study, args)
     from kiriskin.cli._common import progress_enabled
 
     show = True if args.progress else (False if args.quiet else (progress_enabled(args) or None))

@@ -33,13 +33,9 @@ def run(args) -> int:
     from kiriskin.maps.optimum import optimum
 
     study = presets.resolve(args.study, resolution=args.resolution)
-    if args.evaluate or args.evaluator_option:
-        from kiriskin.cli._common import key_values
+    from kiriskin.cli._common import study_with_evaluator
 
-        options = key_values(args.evaluator_option, "--evaluator-option") or None
-        if options is not None:
-            options = {**dict(study.evaluator_options), **options} if not args.evaluate else options
-        study = presets.with_evaluator(study, args.evaluate or study.evaluator, options)
+    study = study_with_evaluator(study, args)
     import math
 
     from kiriskin import limits
