@@ -140,7 +140,7 @@ class ReducedAssembler:
             src = self.source[sel] - offset
             pos = self.scatter[sel]
             w = None if self.weight is None else self.weight[sel]
-            if w is None and len(np.unique(src)) == len(src):
+            if w is None and (len(src) == 0 or np.bincount(src, minlength=size).max() <= 1):  # each entry once
                 full = np.full(size, self.nnz, np.int64)  # dropped entries go to a spare slot
                 full[src] = pos
                 parts.append((None, None, full))

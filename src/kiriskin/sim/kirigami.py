@@ -140,11 +140,13 @@ def _cylinder_map(circumference: float, y0: float):
     return f
 
 
-def _folded(d: Design, keys: list, X: np.ndarray, theta: float) -> np.ndarray:
-    """Positions of every keyed node in the rigidly folded state at ``theta`` (cells and sheets)."""
+def _folded(d: Design, keys: list, X: np.ndarray, theta: float, conf=None) -> np.ndarray:
+    """Positions of every keyed node in the rigidly folded state at ``theta`` (cells and sheets);
+    ``conf`` the design's :func:`~kiriskin.configuration.configure` at ``theta`` if already made."""
     from kiriskin.configuration import configure
 
-    conf = configure(d, theta)
+    if conf is None:
+        conf = configure(d, theta)
     g = conf.geometry
     lat = conf.lattice
     out = np.empty_like(X)
@@ -539,8 +541,8 @@ def _seed(pl: _Placement, d: Design, seed: str, imperfection: float):
         from kiriskin.configuration import configure
 
         theta_seed = imperfection * min(d.lam)
-        pl.X = _folded(d, pl.keys, pl.X, theta_seed)
         conf = configure(d, theta_seed)
+        pl.X = _folded(d, pl.keys, pl.X, theta_seed, conf)
         return conf.strains, np.asarray(conf.lattice, float)
     return (0.0, 0.0), pl.lat
 
