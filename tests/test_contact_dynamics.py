@@ -118,6 +118,26 @@ def test_dynamic_crossing_passes_a_snap_quasi_static_newton_cannot():
     assert path.z[-1, 8] == pytest.approx(w_inv, rel=1e-8)
 
 
+def test_a_creeping_crossing_is_polished_onto_the_equilibrium_it_creeps_to():
+    """Heavily over-damped (ratio 10⁴), the arch creeps through its snap far too slowly to come to
+    rest within 20 periods: the strict rest test alone gives up; with the polish (Newton tried from
+    the creeping state every 20 steps) the crossing lands on the inverted arch."""
+    m, f, P_lim, _ = von_mises()
+    P = 1.5 * P_lim
+    bcs = [Support([0, 1]), Support([2], "xy"), NodalLoad([2], "z", -P)]
+    mass = np.array([1.0, 1.0, 1e-3])
+    w_inv = brentq(lambda w: f(w) + P, -5.0, -2.0)
+    slow = dict(damping_ratio=1e4, max_periods=20)
+    h0 = run_steps(m, bcs, [Step(increments=10)], mass=mass, crossing=Crossing(polish_every=0, **slow))
+    assert not h0.completed and "did not settle" in h0.message
+    h = run_steps(m, bcs, [Step(increments=10)], mass=mass, crossing=Crossing(polish_every=20, **slow))
+    assert h.completed, h.message
+    assert h.dynamic.any()
+    assert h.z[-1, 8] == pytest.approx(w_inv, rel=1e-8)
+    with pytest.raises(ValueError, match="polish_every"):
+        Crossing(polish_every=-1)
+
+
 def test_whole_dynamic_run_settles_on_the_inverted_arch():
     m, f, P_lim, _ = von_mises()
     P = 1.5 * P_lim

@@ -127,6 +127,12 @@ DRAG_MAX_ITER: int = 80
 #: records the force drop, as a displacement-controlled test does (the dynamic crossing of
 #: :mod:`kiriskin.sim.contact` did not converge through it: measured in ``docs/friction.md``).
 DRAG_MAX_JUMP: float = np.inf
+#: Whether the drag's Newton damps active-set cycles (``damp_cycles`` of
+#: :func:`kiriskin.sim.contact.run_steps`, made for the strip's batches): not on the tube, where the
+#: halved steps stall a sliding increment for its whole ``DRAG_MAX_ITER`` (the 5 × 4 AP drag with
+#: them stopped after 39 increments in a crossing that did not settle, in 604 s; without them it
+#: completes the 120 increments, 237 s for the whole prediction).
+DRAG_DAMP_CYCLES: bool = False
 #: A drag increment in which some node moves more than this (mm) is reported as a snap.
 JUMP_MM: float = 1.0
 #: Period of the random foam profile as a multiple of the tube's length plus the strokes (no repeat).
@@ -214,7 +220,8 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
 
     contact_start = _shifted(contact, start)
     h = run_steps(km.model, bcs, steps, contact=contact_start, z0=z_open, progress=tick,
-                  density=preset.density, max_iter=DRAG_MAX_ITER, max_increment_move=DRAG_MAX_JUMP)
+                  density=preset.density, max_iter=DRAG_MAX_ITER, max_increment_move=DRAG_MAX_JUMP,
+                  damp_cycles=DRAG_DAMP_CYCLES)
     if not h.completed:
         message = (message + "; " if message else "") + h.message
         log.warning(h.message)

@@ -866,6 +866,7 @@ def _cross(sy, cur: _Cursor, target, cr: Crossing, Mr, *, tol, max_iter) -> _Cur
     t0 = cur.time
     n_max = int(cr.max_periods * cr.steps_per_period)
     ffloor = sy.floors[0]
+    polished = None
     for k in range(n_max):
         f = min(1.0, (k + 1) / cr.ramp_steps)
         lam = start[0] + f * (lam1 - start[0])
@@ -878,11 +879,23 @@ def _cross(sy, cur: _Cursor, target, cr: Crossing, Mr, *, tol, max_iter) -> _Cur
             rn = float(np.linalg.norm(cur.ev.R))
             if ke <= 1e-10 * max(cur.ev.energy, 1e-300) and rn <= max(1e-6 * cur.ev.scale, ffloor):
                 break
+            if (cr.polish_every and (k + 1 - cr.ramp_steps) % cr.polish_every == 0
+                    and ke <= cr.polish_ke * max(cur.ev.energy, 1e-300)):
+                st = _trial_state(cur)  # nearly at rest, creeping: try the equilibrium it creeps to
+                try:
+                    polished = (_solve_static(sy, cur.q, lam1, zp1, off1, st, tol=tol, max_iter=cr.polish_iter,
+                                              q_start=cur.q), st)
+                except SolverError:
+                    continue
+                break
     else:
         raise SolverError(f"dynamic crossing did not settle in {cr.max_periods} periods")
-    log.info("crossed dynamically in %d steps of %.3g s", k + 1, dt)
-    st = _trial_state(cur)
-    ev, its, res = _solve_static(sy, cur.q, lam1, zp1, off1, st, tol=tol, max_iter=max_iter, q_start=cur.q)
+    log.info("crossed dynamically in %d steps of %.3g s%s", k + 1, dt, " (polished while creeping)" if polished else "")
+    if polished is not None:
+        (ev, its, res), st = polished
+    else:
+        st = _trial_state(cur)
+        ev, its, res = _solve_static(sy, cur.q, lam1, zp1, off1, st, tol=tol, max_iter=max_iter, q_start=cur.q)
     if st is not None:
         cur.state = st
     cur.lam, cur.zp, cur.off = lam1, zp1, off1

@@ -60,21 +60,34 @@ class Crossing:
     dynamically: the increment is applied over ``ramp_steps`` HHT steps of ``1/steps_per_period`` of
     the lowest natural period ``T₁`` (at the start of the run), with mass-proportional damping of
     ratio ``damping_ratio`` at ``T₁``, then held until the kinetic energy and the residual vanish
-    (at most ``max_periods`` periods); the state is then polished by quasi-static Newton."""
+    (at most ``max_periods`` periods); the state is then polished by quasi-static Newton.
+
+    A skin that creeps to rest on friction (one node sliding ever more slowly) settles only as
+    ``1/t``: so at the end of every ``polish_every`` steps after the ramp, once the kinetic energy
+    is below ``polish_ke`` times the strain energy, quasi-static Newton (at most ``polish_iter``
+    iterations) is tried from the moving state, and the crossing ends where it converges
+    (``polish_every = 0``: only at rest)."""
 
     alpha: float = -0.1
     damping_ratio: float = 1.0
     steps_per_period: int = 20
     ramp_steps: int = 5
     max_periods: float = 200.0
+    polish_every: int = 20
+    polish_ke: float = 1e-5
+    polish_iter: int = 20
 
     def __post_init__(self) -> None:
         Dynamics(alpha=self.alpha)
         if not self.damping_ratio >= 0:
             raise bad_value("damping_ratio", "damping_ratio >= 0", self.damping_ratio)
-        for key in ("steps_per_period", "ramp_steps"):
+        for key in ("steps_per_period", "ramp_steps", "polish_iter"):
             if int(getattr(self, key)) < 1:
                 raise bad_value(key, f"{key} >= 1", getattr(self, key))
+        if int(self.polish_every) < 0:
+            raise bad_value("polish_every", "polish_every >= 0 (0: polish only at rest)", self.polish_every)
+        if not (np.isfinite(self.polish_ke) and self.polish_ke >= 0):
+            raise bad_value("polish_ke", "polish_ke >= 0 and finite", self.polish_ke)
 
 
 def lumped_mass(model, density: float, *, thickness=None) -> np.ndarray:
