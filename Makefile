@@ -37,7 +37,7 @@ paper: $(STAMP)
 	$(VENV)/bin/kiriskin simulate --paper-tubes --out out/paper
 
 test: $(STAMP) test-min
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile --durations=25
 
 # installs the declared minimum of every dependency and runs the optional layers' tests
 test-min: $(MINSTAMP)

@@ -3,11 +3,29 @@
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 import shutil
 import subprocess
+import tempfile
+from pathlib import Path
 
 import pytest
+
+
+@contextlib.contextmanager
+def install_lock(name: str):
+    """An exclusive lock across processes (``pytest -n``'s workers) around an install: two workers
+    that both miss a tool would otherwise run apt-get (or npm into one folder) at once, and the
+    second fails on dpkg's lock or a half-written folder."""
+    path = Path(tempfile.gettempdir()) / f"kiriskin-tests-{name}.lock"
+    with open(path, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 def debian_tool(exe: str, package: str) -> str:
@@ -17,6 +35,11 @@ def debian_tool(exe: str, package: str) -> str:
         return found
     if shutil.which("apt-get") is None or os.geteuid() != 0:
         pytest.skip(f"{exe} is not installed and cannot be installed here (needs root and apt-get)")
+    with install_lock("apt"):  # one apt-get at a time; another worker may have installed it meanwhile
+        return shutil.which(exe) or _apt_install(exe, package)
+
+
+def _apt_install(exe: str, package: str) -> str:
     env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
     try:
         subprocess.run(["apt-get", "update"], check=True, capture_output=True, timeout=900, env=env)

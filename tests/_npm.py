@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from _debian import install_lock
+
 #: the npm packages and the versions the tests were written against
 PINNED = {"gltf-validator": "2.0.0-dev.3.10", "fold": "0.12.0"}
 
@@ -33,11 +35,17 @@ def npm_prefix(config, package: str) -> Path:
     manifest = prefix / "node_modules" / package / "package.json"
     if manifest.is_file() and json.loads(manifest.read_text()).get("version") == version:
         return prefix
+    with install_lock(name):  # one npm install into this folder at a time (pytest -n's workers)
+        if not (manifest.is_file() and json.loads(manifest.read_text()).get("version") == version):
+            _npm_install(npm, prefix, package, version, manifest)
+    return prefix
+
+
+def _npm_install(npm: str, prefix: Path, package: str, version: str, manifest: Path) -> None:
     proc = subprocess.run([npm, "install", "--prefix", str(prefix), "--no-audit", "--no-fund",
                            f"{package}@{version}"], capture_output=True, text=True, timeout=600)
     if proc.returncode != 0 or not manifest.is_file():
         pytest.fail(f"npm install {package}@{version} failed (exit {proc.returncode}): {proc.stderr[-500:]}")
-    return prefix
 
 
 def run_node(prefix: Path, script: str, *args: str, timeout: float = 300) -> dict:

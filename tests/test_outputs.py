@@ -89,10 +89,15 @@ def _ensure_udunits() -> None:
         return
     if shutil.which("apt-get") is None:
         pytest.skip("libudunits2 (for cfchecker) missing and no apt-get to install it")
-    subprocess.run(["apt-get", "install", "-y", "-qq", "libudunits2-0"], check=False, capture_output=True)
-    if not ctypes.util.find_library("udunits2"):
-        subprocess.run(["apt-get", "update", "-qq"], check=False, capture_output=True)
-        subprocess.run(["apt-get", "install", "-y", "-qq", "libudunits2-0"], check=True, capture_output=True)
+    from _debian import install_lock
+
+    with install_lock("apt"):  # one apt-get at a time (pytest -n's workers)
+        if ctypes.util.find_library("udunits2"):
+            return
+        subprocess.run(["apt-get", "install", "-y", "-qq", "libudunits2-0"], check=False, capture_output=True)
+        if not ctypes.util.find_library("udunits2"):
+            subprocess.run(["apt-get", "update", "-qq"], check=False, capture_output=True)
+            subprocess.run(["apt-get", "install", "-y", "-qq", "libudunits2-0"], check=True, capture_output=True)
 
 
 @pytest.mark.parametrize("kind", ["map", "sim"])

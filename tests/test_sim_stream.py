@@ -38,12 +38,20 @@ def test_streamed_rows_equal_the_finished_tables_rows(tmp_path):
     assert len(pd.read_csv(target)) == r.path.n
 
 
+def _default_sigint() -> None:
+    """In the child, before exec: Ctrl-C's default action. A pytest-xdist worker runs with SIGINT
+    ignored, which a child inherits, and Python then installs no KeyboardInterrupt handler — the
+    run would ignore the signal and finish (exit 0)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(tmp_path: Path):
     env = dict(os.environ, PYTHONPATH=str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", ""), OMP_NUM_THREADS="1")
     out = tmp_path / "tube.csv"
     proc = subprocess.Popen([sys.executable, "-m", "kiriskin", "simulate", "SN", "--tube", "--axial", "2",
                              "--increments", "200", "--displacement", "20", "--csv", str(out)],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
     partial = report.partial_path(out)
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
