@@ -279,7 +279,7 @@ def test_dihedral_hessian_by_blocks_equals_the_chain_rule():
     rng = np.random.default_rng(11)
     x = np.concatenate([rng.standard_normal((300, 4, 3)), np.stack(_hinge_configs())])
     H = D._dihedral(x, True)[2]
-    ref = D._hessian_chain_rule(x)
+    ref = _hessian_chain_rule(x)
     scale = np.max(np.abs(ref), axis=(1, 2))
     assert np.max(np.max(np.abs(H - ref), axis=(1, 2)) / scale) <= HESSIAN_ROUNDOFF
 
@@ -302,3 +302,48 @@ def test_polygon_area_centroid_is_the_fan_formula():
         assert np.array_equal(cent, c0 + (tri[:, None] * (a + b) / 3.0).sum(axis=0) / tri.sum())
     area, cent, nrm = _polygon_area_centroid(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]]))
     assert area == pytest.approx(1.0) and np.allclose(cent, [0.5, 0.5, 0]) and np.allclose(nrm, [0, 0, 1])
+
+
+_I3 = np.eye(3)
+_Z3 = np.zeros((3, 3))
+#: Jacobians of r_kj = x2 - x1, r_ij = x3 - x1, r_kl = x2 - x4 w.r.t. [x1, x2, x3, x4].
+_J_KJ = np.hstack([-_I3, _I3, _Z3, _Z3])
+_J_IJ = np.hstack([-_I3, _Z3, _I3, _Z3])
+_J_KL = np.hstack([_Z3, _I3, _Z3, -_I3])
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrices ``[v]×`` of (n, 3) vectors, (n, 3, 3)."""
+    z = np.zeros(v.shape[0])
+    return np.stack([np.stack([z, -v[:, 2], v[:, 1]], 1),
+                     np.stack([v[:, 2], z, -v[:, 0]], 1),
+                     np.stack([-v[:, 1], v[:, 0], z], 1)], 1)
+
+
+def _hessian_chain_rule(x: np.ndarray) -> np.ndarray:
+    """The dihedral Hessian (nh, 12, 12) by the chain rule through the (3 × 12) Jacobians of
+    ``r_kj, r_ij, r_kl``: the first implementation, the reference of the block-by-block one."""
+    rkj, rij, rkl = x[:, 1] - x[:, 0], x[:, 2] - x[:, 0], x[:, 1] - x[:, 3]
+    m, n = np.cross(rij, rkj), np.cross(rkj, rkl)
+    mm = np.sum(m * m, axis=1)
+    nn = np.sum(n * n, axis=1)
+    s2 = np.sum(rkj * rkj, axis=1)
+    s = np.sqrt(s2)
+    a = np.sum(rij * rkj, axis=1) / s2
+    b = np.sum(rkl * rkj, axis=1) / s2
+    g3 = (s / mm)[:, None] * m
+    g4 = -(s / nn)[:, None] * n
+    Jm = _skew(rij) @ _J_KJ - _skew(rkj) @ _J_IJ
+    Jn = _skew(rkj) @ _J_KL - _skew(rkl) @ _J_KJ
+    Js = (rkj / s[:, None]) @ _J_KJ
+    Ja = (rkj @ _J_IJ + rij @ _J_KJ) / s2[:, None] - (2.0 * a / s2)[:, None] * (rkj @ _J_KJ)
+    Jb = (rkj @ _J_KL + rkl @ _J_KJ) / s2[:, None] - (2.0 * b / s2)[:, None] * (rkj @ _J_KJ)
+    Pm = _I3[None] - 2.0 * m[:, :, None] * m[:, None, :] / mm[:, None, None]
+    Pn = _I3[None] - 2.0 * n[:, :, None] * n[:, None, :] / nn[:, None, None]
+    J3 = (m / mm[:, None])[:, :, None] * Js[:, None, :] + (s / mm)[:, None, None] * (Pm @ Jm)
+    J4 = -((n / nn[:, None])[:, :, None] * Js[:, None, :] + (s / nn)[:, None, None] * (Pn @ Jn))
+    outer = lambda u, v: u[:, :, None] * v[:, None, :]  # noqa: E731
+    J1 = outer(g3, Ja) + (a - 1.0)[:, None, None] * J3 - outer(g4, Jb) - b[:, None, None] * J4
+    J2 = outer(g4, Jb) + (b - 1.0)[:, None, None] * J4 - outer(g3, Ja) - a[:, None, None] * J3
+    H = np.concatenate([J1, J2, J3, J4], axis=1)
+    return 0.5 * (H + np.transpose(H, (0, 2, 1)))

@@ -28,22 +28,6 @@ from __future__ import annotations
 
 import numpy as np
 
-_I3 = np.eye(3)
-_Z3 = np.zeros((3, 3))
-#: Jacobians of r_kj = x2 - x1, r_ij = x3 - x1, r_kl = x2 - x4 w.r.t. [x1, x2, x3, x4].
-_J_KJ = np.hstack([-_I3, _I3, _Z3, _Z3])
-_J_IJ = np.hstack([-_I3, _Z3, _I3, _Z3])
-_J_KL = np.hstack([_Z3, _I3, _Z3, -_I3])
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    """Cross-product matrices ``[v]×`` of (n, 3) vectors, (n, 3, 3)."""
-    z = np.zeros(v.shape[0])
-    return np.stack([np.stack([z, -v[:, 2], v[:, 1]], 1),
-                     np.stack([v[:, 2], z, -v[:, 0]], 1),
-                     np.stack([-v[:, 1], v[:, 0], z], 1)], 1)
-
-
 def _vectors(x: np.ndarray):
     rkj = x[:, 1] - x[:, 0]
     rij = x[:, 2] - x[:, 0]
@@ -119,7 +103,8 @@ def _skew_fast(v: np.ndarray) -> np.ndarray:
 
 
 def _hessian(rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4) -> np.ndarray:
-    """The Hessian (nh, 12, 12): the chain rule of :func:`_hessian_chain_rule` with the constant
+    """The Hessian (nh, 12, 12): the chain rule through the (3 × 12) Jacobians of ``r_kj, r_ij,
+    r_kl`` (the first implementation, now the reference in ``tests/test_sim_elements.py``) with the constant
     Jacobians of ``r_kj, r_ij, r_kl`` applied by hand — each 3 × 3 node block of ``∂m``, ``∂n`` is
     ``±[v]×`` of one vector, and ``P [v]× = [v]× - (2/|m|²) m ⊗ (m × v)`` for
     ``P = I - 2 m mᵀ/|m|²`` — so no (3 × 3)·(3 × 12) products are formed."""
@@ -152,32 +137,4 @@ def _hessian(rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4) -> np.ndarray:
     H[:, 0:3] = G + c(a - 1.0) * J3 - c(b) * J4
     H[:, 3:6] = c(b - 1.0) * J4 - c(a) * J3 - G
     H[:, 6:9], H[:, 9:12] = J3, J4
-    return 0.5 * (H + np.transpose(H, (0, 2, 1)))
-
-
-def _hessian_chain_rule(x: np.ndarray) -> np.ndarray:
-    """The Hessian (nh, 12, 12) by the chain rule through the (3 × 12) Jacobians of ``r_kj, r_ij,
-    r_kl``: the first implementation, kept as the reference of :func:`_hessian` (the tests)."""
-    rkj, rij, rkl, m, n = _vectors(x)
-    mm = np.sum(m * m, axis=1)
-    nn = np.sum(n * n, axis=1)
-    s2 = np.sum(rkj * rkj, axis=1)
-    s = np.sqrt(s2)
-    a = np.sum(rij * rkj, axis=1) / s2
-    b = np.sum(rkl * rkj, axis=1) / s2
-    g3 = (s / mm)[:, None] * m
-    g4 = -(s / nn)[:, None] * n
-    Jm = _skew(rij) @ _J_KJ - _skew(rkj) @ _J_IJ
-    Jn = _skew(rkj) @ _J_KL - _skew(rkl) @ _J_KJ
-    Js = (rkj / s[:, None]) @ _J_KJ
-    Ja = (rkj @ _J_IJ + rij @ _J_KJ) / s2[:, None] - (2.0 * a / s2)[:, None] * (rkj @ _J_KJ)
-    Jb = (rkj @ _J_KL + rkl @ _J_KJ) / s2[:, None] - (2.0 * b / s2)[:, None] * (rkj @ _J_KJ)
-    Pm = _I3[None] - 2.0 * m[:, :, None] * m[:, None, :] / mm[:, None, None]
-    Pn = _I3[None] - 2.0 * n[:, :, None] * n[:, None, :] / nn[:, None, None]
-    J3 = (m / mm[:, None])[:, :, None] * Js[:, None, :] + (s / mm)[:, None, None] * (Pm @ Jm)
-    J4 = -((n / nn[:, None])[:, :, None] * Js[:, None, :] + (s / nn)[:, None, None] * (Pn @ Jn))
-    outer = lambda u, v: u[:, :, None] * v[:, None, :]  # noqa: E731
-    J1 = outer(g3, Ja) + (a - 1.0)[:, None, None] * J3 - outer(g4, Jb) - b[:, None, None] * J4
-    J2 = outer(g4, Jb) + (b - 1.0)[:, None, None] * J4 - outer(g3, Ja) - a[:, None, None] * J3
-    H = np.concatenate([J1, J2, J3, J4], axis=1)
     return 0.5 * (H + np.transpose(H, (0, 2, 1)))
