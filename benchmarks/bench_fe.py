@@ -10,7 +10,8 @@ takes longer (what converged is kept and reported). Needs ``ccx``
 times and their ratio.
 
     python benchmarks/bench_fe.py [DESIGN] [--mesh SIZE] [--crease WIDTH] [--ideal-folds]
-                                  [--tube N M] [--displacement MM] [--timeout S]
+                                  [--tube N M] [--displacement MM] [--timeout S] [--threads T]
+                                  [--keep DIR]
 """
 
 from __future__ import annotations
@@ -38,9 +39,12 @@ def main(argv=None) -> int:
     p.add_argument("--tube", nargs=2, type=int, default=None, metavar=("N", "M"))
     p.add_argument("--displacement", type=float, default=20.0)
     p.add_argument("--timeout", type=float, default=None, help="seconds before a ccx run is stopped")
+    p.add_argument("--threads", type=int, default=1, help="ccx threads (OMP_NUM_THREADS, CCX_NPROC_*)")
+    p.add_argument("--keep", default=None, metavar="DIR", help="keep the deck and ccx's .sta/.cvg/.dat in DIR")
     a = p.parse_args(argv)
     d = catalogue.get(a.design)
-    opts = dict(mesh_size=a.mesh, crease_width=a.crease, ideal_folds=a.ideal_folds)
+    opts = dict(mesh_size=a.mesh, crease_width=a.crease, ideal_folds=a.ideal_folds, threads=a.threads,
+                folder=a.keep)
     folds = "ideal folds" if a.ideal_folds else f"crease strips {a.crease} mm"
     t0 = time.perf_counter()
     if a.tube:
@@ -71,6 +75,14 @@ def main(argv=None) -> int:
         f"eps_x {b.eps_x[-1]:.4g}, eps_y {b.eps_y[-1]:.4g}"
     print(f"  bar-and-hinge   : {t_bar:.2f} s, {bar.path.n} increments (to what the shell reached); {reached}")
     print(f"  ratio shell / bar-and-hinge: {t_fe / t_bar:.0f}x (same run)")
+    if a.keep:
+        from pathlib import Path
+
+        for sta in sorted(Path(a.keep).glob("*.sta")):  # ccx's job summary: one row per increment attempt
+            rows = [r.split() for r in sta.read_text().splitlines()[2:] if r.split()]
+            its = sum(int(r[3]) for r in rows)
+            print(f"  {sta.name}: {len(rows)} increments, {sum(int(r[2]) > 1 for r in rows)} retried, {its} "
+                  f"iterations, {t_fe / max(its, 1):.2f} s per iteration (wall)")
     return 0
 
 
