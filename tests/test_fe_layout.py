@@ -114,6 +114,22 @@ def test_tube_pull_is_balanced_does_work_equal_to_its_energy_and_has_the_tubes_s
     assert err < SYMMETRY_TOL * np.abs(u).max()
 
 
+def test_ideal_fold_tube_runs_and_its_cap_force_does_the_work_of_its_energy(ccx, tmp_path):
+    # ideal folds: the strip panels are own bodies tied to their flaps; a cap node must be a tie's
+    # master (ccx refused the deck: "*ERROR in cascade" with the dof both tied and prescribed), and
+    # the force must count the tied copies (the rigidly moving strip alone printed F = 0)
+    r = run_layout(catalogue.get("SN"), "tube", 1, 2, displacement=0.05, nlgeom=False, folder=tmp_path,
+                   ideal_folds=True, **COARSE)
+    o = r.obs
+    F = o.force[-1]
+    assert F > 0
+    assert o.force_left[-1] == pytest.approx(-F, rel=BALANCE_TOL)
+    assert o.energy[-1] == pytest.approx(0.5 * F * 0.05, rel=ENERGY_TOL)
+    eq = r.cell.model.equations
+    caps = np.union1d(r.cell.model.node_sets["cap_left"], r.cell.model.node_sets["cap_right"])
+    assert len(eq.nodes) and not np.isin(eq.nodes[:, 0], caps).any()  # no cap node is a dependent
+
+
 def test_tube_rigid_translation_strains_nothing(ccx, tmp_path):
     r = run_layout(catalogue.get("SN"), "tube", 1, 2, displacement=0.5, u_left=0.5, nlgeom=False, folder=tmp_path,
                    **COARSE)

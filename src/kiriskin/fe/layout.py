@@ -410,6 +410,11 @@ def _assemble(mesh, X, flap_tri, section, family, strip_family, skin_panels, top
     pos, normal, flat = pos[keep], normal[keep], pos[keep].copy()
     keys = [mesh.keys[i] for i in keep]
     N = len(keep)
+    sets = {}
+    if topo.layout == "tube":  # a cap's nodes: the stiffened regions of its strip panels
+        for name, col in (("cap_left", -1), ("cap_right", topo.n)):
+            sel = [fam_index[f] for f in strip_family if f[1][0] == col]
+            sets[name] = np.unique(elements[np.isin(el_fam, sel) & (el_sec == 0)])
     # ideal folds: copies on different bodies tied in translation
     eq = D.Equations.empty()
     if ideal:
@@ -418,13 +423,16 @@ def _assemble(mesh, X, flap_tri, section, family, strip_family, skin_panels, top
             b = _base(key, keep_body=False)
             if b is not None:
                 tie_groups.setdefault(b, []).append(i)
-        slaves, masters = [], []
-        for members in tie_groups.values():
-            for s in members[1:]:
-                slaves.append(s)
-                masters.append(members[0])
+        slaves, masters = _tie_pairs(tie_groups.values(), [sets[k] for k in sets])
         if slaves:
             eq = D.ties(np.array(slaves), np.array(masters))
+    for side in ("left", "right") if topo.layout == "tube" else ():
+        # the force on a cap: ccx's RF is a node's own elements' internal force, so the bonded strip
+        # (moving rigidly) carries none and a fold tied to it delivers its force at the tied copies
+        cap = sets[f"cap_{side}"]
+        tied = np.array([v for v, mv in zip(slaves, masters) if mv in set(cap.tolist())], np.int64) if ideal else \
+            np.zeros(0, np.int64)
+        sets[f"reaction_{side}"] = np.union1d(cap, tied)
     body = np.full(N, -1)
     body[elements.ravel()] = np.repeat(el_fam, elements.shape[1])
     E = preset.E
@@ -450,12 +458,7 @@ def _assemble(mesh, X, flap_tri, section, family, strip_family, skin_panels, top
     htype = np.array([g.hinge_type[k] for _, k in topo.hinges], np.int64)
     popup = np.array([d.popup[k] for _, k in topo.hinges], float)
     ell = np.array([g.length[k] for _, k in topo.hinges])
-    sets = {}
-    if topo.layout == "tube":
-        for name, col in (("cap_left", -1), ("cap_right", topo.n)):
-            sel = [fam_index[f] for f in strip_family if f[1][0] == col]
-            sets[name] = np.unique(elements[np.isin(el_fam, sel) & (el_sec == 0)])
-    else:
+    if topo.layout != "tube":
         op = [i for i, k in enumerate(keys) if k is not None and k[0] == "v" and k[3][0] == "Op"]
         op = np.array(op, np.int64)
         # the pivots where the left / right boundary hinges would be: Op vertices on the end lines
@@ -480,6 +483,35 @@ def _assemble(mesh, X, flap_tri, section, family, strip_family, skin_panels, top
     model = D.ShellModel(nodes, elements, "S6", el_sec, sections, sets, eq)
     return FELayout(model, mesh, d, preset, topo.layout, topo.n, topo.m, flat, normal, panel_nodes, sense, panel_x,
                     HN, htype, popup, g.lattice.copy(), body, bool(ideal), float(width), float(size), piece, merged)
+
+
+def _tie_pairs(groups, fixed_sets) -> tuple[list[int], list[int]]:
+    """``(slaves, masters)`` tying every member of each group of coincident copies to one.
+
+    A copy in one of ``fixed_sets`` (a cap's nodes: every dof prescribed) is the group's
+    master, never a dependent: ccx refuses a dof that is both the dependent of an ``*EQUATION``
+    and prescribed (``*ERROR in cascade``). Two copies of the same fixed set are not tied (the
+    same prescribed motion already joins them); copies of two different fixed sets cannot be.
+
+    >>> _tie_pairs([[0, 1, 2], [3, 4], [5, 6]], [np.array([2, 5, 6])])
+    ([0, 1, 4], [2, 2, 3])
+    """
+    where = {}
+    for k, nodes in enumerate(fixed_sets):
+        for v in np.asarray(nodes).tolist():
+            where[int(v)] = k
+    slaves, masters = [], []
+    for members in groups:
+        members = [int(v) for v in members]
+        fixed = [v for v in members if v in where]
+        if len({where[v] for v in fixed}) > 1:  # pragma: no cover - a bookkeeping bug, not an input error
+            raise AssertionError(f"copies {members} lie on two caps")
+        master = fixed[0] if fixed else members[0]
+        for v in members:
+            if v != master and v not in where:
+                slaves.append(v)
+                masters.append(master)
+    return slaves, masters
 
 
 def _bary_p(T, pts):

@@ -4,7 +4,8 @@
   held in y and z (the two caps do not rotate: the bar-and-hinge model's
   :class:`~kiriskin.sim.bc.RigidTie` caps, one held, one on a slide). Every node of a cap's
   bonded strip region follows it, so the caps are *BOUNDARY conditions on those nodes and
-  the pull is the total reaction over the right cap's nodes.
+  the pull is the total reaction over the right cap's nodes (with ideal folds also over the fold
+  copies tied to them: ccx's RF is a node's own elements' force, and a strip moving rigidly has none).
 * **sheet** — as :func:`kiriskin.sim.analysis.run_sheet`: the left end pivots held in x,
   the right ones pulled by ``(1 + eps_end) · length``, free in y; one left pivot pinned in
   y and z, two more held in z.
@@ -84,7 +85,7 @@ def grip_cards(lay: FELayout) -> tuple[list[str], np.ndarray, list[str]]:
     if lay.layout == "tube":
         left, right = S["cap_left"], S["cap_right"]
         rows = ["*BOUNDARY"] + D.boundary(left, 1, 3) + D.boundary(right, 2, 3)
-        return rows, right, ["CAP_RIGHT", "CAP_LEFT"]
+        return rows, right, ["REACTION_RIGHT", "REACTION_LEFT"]
     left, right = S["left_pivots"], S["right_pivots"]
     y = lay.model.nodes[:, 1]
     pin = left[np.argmin(np.abs(y[left] - y[left].mean()))]
