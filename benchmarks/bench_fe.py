@@ -81,7 +81,8 @@ def main(argv=None) -> int:
         for sta in sorted(Path(a.keep).glob("*.sta")):  # ccx's job summary: one row per increment attempt
             rows = [r.split() for r in sta.read_text().splitlines()[2:] if r.split()]
             its = sum(int(r[3]) for r in rows)
-            print(f"  {sta.name}: {len(rows)} increments, {sum(int(r[2]) > 1 for r in rows)} retried, {its} "
+            failed = sum(r[2].endswith("U") for r in rows)  # an attempt that did not converge (cut back)
+            print(f"  {sta.name}: {len(rows) - failed} increments, {failed} cutbacks, {its} "
                   f"iterations, {t_fe / max(its, 1):.2f} s per iteration (wall)")
     return 0
 
