@@ -89,3 +89,20 @@ def test_prediction_is_reduced_like_a_measurement(runs, tmp_path, capsys):
     assert lab["down_mean_N"] == pytest.approx(s["down_mean_N"], rel=1e-12)
     # the lab reduction's steady means agree with the trace's own second-half means
     assert s["up_mean_N"] == pytest.approx(steady_mean(p, 1), rel=0.05)
+
+
+def test_a_drag_whose_foam_never_reaches_its_gap_is_a_clear_error(monkeypatch):
+    """If the foam's approach stops before the drag starts, there is no trace to report: one
+    AnalysisError naming the design and the solver's reason, not an index error."""
+    import types
+
+    import kiriskin.sim.contact as contact
+    from kiriskin.errors import AnalysisError
+
+    def approach_fails(model, bcs, steps, **kw):
+        return types.SimpleNamespace(completed=False, message="Newton did not converge (stand-in)",
+                                     step=np.zeros(2, np.int64))
+
+    monkeypatch.setattr(contact, "run_steps", approach_fails)
+    with pytest.raises(AnalysisError, match=r"AP.*approach.*stand-in"):
+        predict_tube(catalogue.get("AP"), DragSetup(open_mm=1.0, stroke_mm=1.0), n_axial=2)

@@ -226,6 +226,9 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
         message = (message + "; " if message else "") + h.message
         log.warning(h.message)
     sel = np.flatnonzero(h.step >= 1)  # the drag: every increment after the approach
+    if not len(sel):
+        raise AnalysisError(f"predicted drag of {design.label()}: the foam's approach to its gap did not "
+                            f"converge, so there is no drag to report ({h.message})")
     # the force on the rod: every supported x dof (the caps and the strips tied to them)
     rd = h.reaction_dofs
     rx = np.asarray(h.reactions, float)[:, rd[:, 1] == 0].sum(axis=1)
