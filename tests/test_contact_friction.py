@@ -311,3 +311,40 @@ def test_tributary_area_of_a_folded_cell_is_the_panel_by_panel_sum():
         np.add.at(ref, p, abs(_polygon_area_centroid(m.nodes[p])[0]) / len(p))
     assert len({len(p) for p in m.panels}) > 1
     np.testing.assert_allclose(tributary_area(m), ref, rtol=1e-13, atol=0)
+
+
+def test_retry_mode_runs_a_failed_increment_again_with_damped_steps(monkeypatch):
+    """``damp_cycles="retry"``: an increment that fails with full Newton steps is solved again from
+    the same state with damped ones, and the failed attempt leaves no record. Here the full-step
+    attempt of every sliding increment is made to fail; the run must equal the damped run, record
+    for record."""
+    from kiriskin.sim.contact import driver
+    from kiriskin.sim.problem import SolverError
+
+    m, bcs = block()
+    steps = [Step(increments=2), Step(move=[(1, "x", 0.4)], increments=6)]
+    ref = run_steps(m, bcs, steps, contact=plane_contact(0.3), damp_cycles=True)
+    assert ref.completed, ref.message
+    plain = run_steps(m, bcs, steps, contact=plane_contact(0.3), damp_cycles="retry")
+    assert plain.n == ref.n and np.allclose(plain.tangential_N, ref.tangential_N, rtol=1e-9, atol=1e-12)
+
+    real = driver._static_increment
+    tried = []
+
+    def full_steps_fail(sy, cur, target, **kw):
+        tried.append(sy.damp_cycles)
+        if not sy.damp_cycles and np.any(target[1]):  # a move of the driver
+            before = kw["before_jump"]
+            before(cur, 0.5)  # the failed attempt records an equilibrium, which must be forgotten
+            raise SolverError("full steps refused (stand-in)")
+        return real(sy, cur, target, **kw)
+
+    monkeypatch.setattr(driver, "_static_increment", full_steps_fail)
+    h = run_steps(m, bcs, steps, contact=plane_contact(0.3), damp_cycles="retry")
+    assert h.completed, h.message
+    assert tried.count(True) == 6  # each of the six driver increments was tried again, damped
+    assert h.n == ref.n and list(h.step) == list(ref.step)
+    assert np.allclose(h.tangential_N, ref.tangential_N, rtol=1e-9, atol=1e-12)
+    monkeypatch.setattr(driver, "_static_increment", real)
+    with pytest.raises(KiriskinError, match="damp_cycles"):
+        run_steps(m, bcs, steps, contact=plane_contact(0.3), damp_cycles="sometimes")

@@ -127,12 +127,12 @@ DRAG_MAX_ITER: int = 80
 #: records the force drop, as a displacement-controlled test does (the dynamic crossing of
 #: :mod:`kiriskin.sim.contact` did not converge through it: measured in ``docs/friction.md``).
 DRAG_MAX_JUMP: float = np.inf
-#: Whether the drag's Newton damps active-set cycles (``damp_cycles`` of
-#: :func:`kiriskin.sim.contact.run_steps`, made for the strip's batches): not on the tube, where the
-#: halved steps stall a sliding increment for its whole ``DRAG_MAX_ITER`` (the 5 × 4 AP drag with
-#: them stopped after 39 increments in a crossing that did not settle, in 604 s; without them it
-#: completes the 120 increments, 237 s for the whole prediction).
-DRAG_DAMP_CYCLES: bool = False
+#: How the drag's Newton treats active-set cycles (``damp_cycles`` of
+#: :func:`kiriskin.sim.contact.run_steps`): ``"retry"``, full Newton steps first, and a failed
+#: increment tried again with the strip's damped steps, then with the dynamic crossing. Neither
+#: fixed choice follows every drag: with damped steps the 5 × 4 AP drag stopped after 39 of its
+#: 120 increments (604 s), with full steps the demo's 8 mm drag stopped after 26 of 32.
+DRAG_DAMP_CYCLES: bool | str = "retry"
 #: A drag increment in which some node moves more than this (mm) is reported as a snap.
 JUMP_MM: float = 1.0
 #: Period of the random foam profile as a multiple of the tube's length plus the strokes (no repeat).
