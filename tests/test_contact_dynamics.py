@@ -138,6 +138,24 @@ def test_a_creeping_crossing_is_polished_onto_the_equilibrium_it_creeps_to():
         Crossing(polish_every=-1)
 
 
+def test_the_crossings_time_step_is_reproducible_to_the_bit():
+    """The crossing's time step comes from the lowest frequency (shift-invert Lanczos); ARPACK's
+    default start vector is random, which made five calls on one 60-dof pencil give five values
+    (last digits apart) and so crossings that differ from run to run. The start vector is fixed."""
+    import scipy.sparse as sp
+
+    from kiriskin.sim.contact.driver import lowest_frequency
+
+    A = sp.random(60, 60, density=0.1, random_state=1)
+    K = (A @ A.T + 0.01 * sp.eye(60)).tocsc()
+    M = sp.diags(np.random.default_rng(0).uniform(1.0, 2.0, 60)).tocsc()
+    w = {lowest_frequency(K, M) for _ in range(5)}
+    assert len(w) == 1
+    w1 = w.pop()
+    lam = np.linalg.eigvals(np.linalg.solve(M.toarray(), K.toarray())).real
+    assert w1 == pytest.approx(np.sqrt(lam.min()), rel=1e-10)
+
+
 def test_whole_dynamic_run_settles_on_the_inverted_arch():
     m, f, P_lim, _ = von_mises()
     P = 1.5 * P_lim

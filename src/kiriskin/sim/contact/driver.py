@@ -870,7 +870,10 @@ def lowest_frequency(K: sp.spmatrix, Mr: sp.spmatrix) -> float:
 
             w = sla.eigh(Ks.toarray(), Mr.toarray(), eigvals_only=True)
         else:
-            w = spla.eigsh(Ks, k=1, M=sp.csc_matrix(Mr), sigma=0.0, which="LM", return_eigenvectors=False)
+            # a fixed start vector: ARPACK's default is random, and the time step (so the crossing's
+            # path and the force trace) would differ from run to run
+            w = spla.eigsh(Ks, k=1, M=sp.csc_matrix(Mr), sigma=0.0, which="LM", return_eigenvectors=False,
+                           v0=np.linspace(1.0, 2.0, n))
         w = np.asarray(w)[np.asarray(w) > 0]
         if len(w):
             return float(np.sqrt(w.min()))
