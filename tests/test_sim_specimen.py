@@ -255,3 +255,14 @@ def test_a_panel_too_small_for_the_tape_band_gets_a_narrower_one():
     for name in ("SN", "SP", "AN", "AP", "FIG4"):
         km = build(catalogue.get(name), "tube", 2, 4, preset=PETG_SPECIMEN)
         assert km.model.n_nodes > build(catalogue.get(name), "tube", 2, 4, preset=PETG_PANELS).model.n_nodes
+
+
+def test_ap_specimen_tube_leaves_its_reference_state():
+    """The AP specimen's tape bands make 0.03 mm bars of EA 2.5e5 N, whose forces are known only to
+    about 1e-8 N (round-off of coordinates of the tube's size): Newton stalled there, above the
+    median-EA force floor, and the tube stopped at 0 mm. The floor now covers that round-off."""
+    from kiriskin.sim.analysis import run_tube
+
+    r = run_tube(catalogue.get("AP"), n_axial=5, n_circ=4, preset=PETG_SPECIMEN, displacement=0.5, n_increments=1)
+    assert r.path.completed, r.path.message
+    assert r.obs.displacement[-1] == pytest.approx(0.5)

@@ -63,13 +63,24 @@ def converged_step(dq_norm: float, prev: float, q: np.ndarray, q_start: np.ndarr
     return bool(np.isfinite(prev) and dq_norm >= 0.5 * prev and dq_norm <= STAGNATION * step)
 
 
+#: The force floor is at least this many times the round-off of the stiffest bar's force,
+#: ``eps · size · max(EA / L)`` (a bar's strain comes from coordinates of the model's size).
+ROUNDOFF_FACTOR: float = 4.0
+
+
 def solver_floors(problem: Problem, tol: Tolerances) -> tuple[float, float]:
-    """Absolute ``(force, length)`` convergence floors of a problem (``tol``'s fractions of its scales)."""
+    """Absolute ``(force, length)`` convergence floors of a problem (``tol``'s fractions of its
+    scales). The force floor is also never below :data:`ROUNDOFF_FACTOR` times the round-off of the
+    stiffest bar's force: a bar of stiffness ``EA/L`` whose ends sit at coordinates of the model's
+    ``size`` has its force known to ``eps · size · EA/L`` only (the 5 × 4 AP specimen tube, whose tape
+    bands make 0.03 mm bars of EA 2.5e5 N, stalls at 1.1e-8 N, above the median-EA floor of 8.4e-9 N)."""
     m = problem.model
     size = float(np.ptp(m.nodes, axis=0).max()) or 1.0
     L = np.linalg.norm(m.nodes[m.bars[:, 1]] - m.nodes[m.bars[:, 0]], axis=1)
     ea = float(np.median(m.bar_area * m.bar_modulus)) if len(L) else 1.0
-    return tol.force_floor * ea, tol.length_floor * size
+    stiff = float(np.max(m.bar_area * m.bar_modulus / np.maximum(L, 1e-300))) if len(L) else 0.0
+    roundoff = ROUNDOFF_FACTOR * np.finfo(float).eps * size * stiff
+    return max(tol.force_floor * ea, roundoff), tol.length_floor * size
 
 
 _floors = solver_floors  # the old private name
