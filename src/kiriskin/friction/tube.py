@@ -129,7 +129,7 @@ DRAG_MAX_ITER: int = 80
 DRAG_MAX_JUMP: float = np.inf
 #: How the drag's Newton treats active-set cycles (``damp_cycles`` of
 #: :func:`kiriskin.sim.contact.run_steps`): ``"retry"``, full Newton steps first, and a failed
-#: increment tried again with the strip's damped steps, then with the dynamic crossing. Neither
+#: increment (its cuts and dynamic crossing included) tried again with the strip's damped steps. Neither
 #: fixed choice follows every drag: with damped steps the 5 × 4 AP drag stopped after 39 of its
 #: 120 increments (604 s), with full steps the demo's 8 mm drag stopped after 26 of 32.
 DRAG_DAMP_CYCLES: bool | str = "retry"

@@ -579,10 +579,9 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
         same iterates per block as the models would alone.
     damp_cycles : halve the quasi-static Newton step while the residual cycles (:data:`STALL_RATIO`);
         ``False``: full steps, as before (some states converge only so); ``"retry"``: a quasi-static
-        increment that fails is tried again from the same state in the order of
-        :data:`RETRY_MODES` (full steps, damped steps, then each with the dynamic crossing), and
-        a failed attempt leaves no record (for runs whose increments need one or the other: see
-        ``docs/contact.md``).
+        increment is solved with full steps and, if that fails (its cuts and crossing included),
+        again from the same state with damped ones (:data:`RETRY_MODES`); a failed attempt leaves
+        no record (for runs whose increments need one or the other: see ``docs/contact.md``).
     drop_after : with ``blocks``, the Newton iteration from which the stragglers of a batch are
         dropped (:data:`DROP_RESIDUAL`, :data:`DROP_SHARE`): a dropped block is held where it was for
         the rest of the run, left out of every convergence test, and listed in the history's
@@ -673,23 +672,22 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
                         _record(sy, hist, c, si, k + 1, c.ev_its, c.ev_res, False)
 
                     # "retry": full Newton steps, then damped ones (RETRY_MODES); otherwise the one mode
-                    modes = RETRY_MODES if sy.damp_mode == "retry" else ((sy.damp_cycles, True),)
-                    for attempt, (damp, cross) in enumerate(modes):
+                    modes = RETRY_MODES if sy.damp_mode == "retry" else (sy.damp_cycles,)
+                    for attempt, damp in enumerate(modes):
                         sy.damp_cycles = damp
-                        saved, n_saved, n_events = replace(cur), hist.n, len(hist.slip_events)
+                        saved, n_saved = replace(cur), hist.n
                         try:
                             cur, dyn = _static_increment(sy, cur, target, tol=tol, max_iter=max_iter,
-                                                         max_cuts=max_cuts, crossing=crossing if cross else None,
-                                                         get_mass=get_mass, before_jump=before_jump,
-                                                         predictor=s.predictor)
+                                                         max_cuts=max_cuts, crossing=crossing, get_mass=get_mass,
+                                                         before_jump=before_jump, predictor=s.predictor)
                             break
                         except SolverError as exc:
                             if attempt == len(modes) - 1:
                                 raise
-                            log.info("increment %d of step %d failed (damped steps: %s, crossing: %s: %s); "
-                                     "tried again", k + 1, si, damp, cross, exc)
+                            log.info("increment %d of step %d failed (damped steps: %s: %s); tried again",
+                                     k + 1, si, damp, exc)
                             cur = saved
-                            _truncate(hist, n_saved, n_events)
+                            _truncate(hist, n_saved)
                     cur.time = t_step0 + (k + 1) * dt
                 _record(sy, hist, cur, si, k + 1, cur.ev_its, cur.ev_res, dyn)
                 if progress is not None:
@@ -704,20 +702,21 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
     return hist.finish(slip_drop)
 
 
-#: The attempts of an increment with ``damp_cycles="retry"``, in order: (damped Newton steps,
-#: dynamic crossing allowed). Full steps converge most sliding increments fastest; the damped ones
-#: pass the active-set cycles where full steps cannot. (Putting the attempts without the crossing
-#: first was measured slower: the demo's 8 mm AP drag took over 8 minutes instead of 355 s.)
-RETRY_MODES: tuple[tuple[bool, bool], ...] = ((False, True), (True, True))
+#: The attempts of an increment with ``damp_cycles="retry"``, in order: damped Newton steps or not,
+#: each with its cuts and the dynamic crossing. Full steps converge most sliding increments
+#: fastest; the damped ones pass the active-set cycles where full steps cannot. (Trying both
+#: without the crossing first was measured slower: the demo's 8 mm AP drag took over 8 minutes
+#: instead of 355 s.)
+RETRY_MODES: tuple[bool, ...] = (False, True)
 
 
-def _truncate(hist: ContactHistory, n: int, n_events: int) -> None:
-    """Forget the records after the first ``n`` (and slip events after ``n_events``): those of an
-    increment's attempt that failed and is tried again."""
+def _truncate(hist: ContactHistory, n: int) -> None:
+    """Forget the records after the first ``n``: those of an increment's attempt that failed and is
+    tried again (the slip events are found only when the run ends, :meth:`ContactHistory.finish`)."""
     for f in fields(hist):
         v = getattr(hist, f.name)
         if isinstance(v, list):
-            del v[n_events if f.name == "slip_events" else n:]
+            del v[n:]
 
 
 def _solve_static(sy, q, lam, zp, off, state, *, tol, max_iter, q_start):
