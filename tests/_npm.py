@@ -33,10 +33,14 @@ def npm_prefix(config, package: str) -> Path:
         prefix = Path(tempfile.gettempdir()) / f"kiriskin-{name}"
         prefix.mkdir(exist_ok=True)
     manifest = prefix / "node_modules" / package / "package.json"
-    if manifest.is_file() and json.loads(manifest.read_text()).get("version") == version:
+
+    def installed() -> bool:
+        return manifest.is_file() and json.loads(manifest.read_text()).get("version") == version
+
+    if installed():
         return prefix
     with install_lock(name):  # one npm install into this folder at a time (pytest -n's workers)
-        if not (manifest.is_file() and json.loads(manifest.read_text()).get("version") == version):
+        if not installed():  # another worker may have installed it while this one waited
             _npm_install(npm, prefix, package, version, manifest)
     return prefix
 
