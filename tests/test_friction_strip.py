@@ -10,6 +10,7 @@ import pytest
 from kiriskin import catalogue, kinematics
 from kiriskin.friction.params import DragSetup
 from kiriskin.friction.strip import StripSetup, predict_strip, tube_theta
+from kiriskin.sim.calibration import PETG_PANELS
 
 #: Round-off of the strip's Newton solves (relative force tolerance 1e-6) on a force ratio.
 SOLVE_TOL = 1e-4
@@ -131,7 +132,8 @@ def test_every_catalogue_design_with_a_mechanism_is_predicted():
 
 #: The strip's forces computed by the previous solver (commit c2a7247: one Newton damping for the
 #: whole batch, no dropped stragglers, the chain-rule dihedral Hessian), batches of 32, on this
-#: machine: (λ1 = λ3 = λ4, λ2) of AP's family -> (up_N, down_N); and catalogue designs.
+#: machine, with every fold alike (ridge ratio 1, the default then: :data:`PREVIOUS_PRESET`):
+#: (λ1 = λ3 = λ4, λ2) of AP's family -> (up_N, down_N); and catalogue designs.
 PREVIOUS_RANDOM = {
     (0.3079146855055481, 0.6503289280267999): (0.32236135260600024, -0.35424447582732593),
     (0.5651022309110887, 0.7472986315601499): (0.669644645134458, -0.6975142770417159),
@@ -145,10 +147,11 @@ PREVIOUS_CATALOGUE = {"SN": (1.088121678237042, -1.0881067635569892), "SP": (0.8
 #: Faster path against the previous one: both are Newton solutions to a relative force tolerance of
 #: 1e-6 (STRIP_TOL) from different iterates; 128 random designs differed by at most 1.9e-6.
 PREVIOUS_TOL = 1e-5
+PREVIOUS_PRESET = PETG_PANELS.with_(ridge_ratio=1.0)
 
 
 @pytest.mark.parametrize("drop_after", [None, 6])
-def test_faster_solver_equals_the_previous_one(catalogue_strip, monkeypatch, drop_after):
+def test_faster_solver_equals_the_previous_one(monkeypatch, drop_after):
     """Random designs and the catalogue as the previous solver computed them; with ``drop_after = 6``
     (and up to half the blocks) the batch surely drops stragglers, which are then solved apart."""
     import kiriskin.friction.strip as S
@@ -168,13 +171,14 @@ def test_faster_solver_equals_the_previous_one(catalogue_strip, monkeypatch, dro
         monkeypatch.setattr(D, "DROP_SHARE", 0.5)
     ap = catalogue.get("AP")
     designs = [ap.with_(lam=(l1, l2, l1, l1), name="") for l1, l2 in PREVIOUS_RANDOM]
-    r = predict_strip(designs)
+    r = predict_strip(designs, preset=PREVIOUS_PRESET)
     if drop_after is not None:
         assert dropped[0] >= 1, dropped
     ref = np.array(list(PREVIOUS_RANDOM.values()))
     np.testing.assert_allclose(r.up_N, ref[:, 0], rtol=PREVIOUS_TOL)
     np.testing.assert_allclose(r.down_N, ref[:, 1], rtol=PREVIOUS_TOL)
-    idx, rc = catalogue_strip
-    for name, (up, down) in PREVIOUS_CATALOGUE.items():
-        assert rc.up_N[idx[name]] == pytest.approx(up, rel=PREVIOUS_TOL)
-        assert rc.down_N[idx[name]] == pytest.approx(down, rel=PREVIOUS_TOL)
+    names = list(PREVIOUS_CATALOGUE)
+    rc = predict_strip([catalogue.get(n) for n in names], preset=PREVIOUS_PRESET)
+    for i, (up, down) in enumerate(PREVIOUS_CATALOGUE.values()):
+        assert rc.up_N[i] == pytest.approx(up, rel=PREVIOUS_TOL)
+        assert rc.down_N[i] == pytest.approx(down, rel=PREVIOUS_TOL)

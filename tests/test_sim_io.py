@@ -114,11 +114,15 @@ def test_cli_simulate_planar_sheet_and_clamped_tube(tmp_path, capsys):
 
 
 def test_cli_simulate_free_an_cell_with_the_papers_connectors(tmp_path):
-    """``--ridge-ratio 0``: the free-panel AN cell keeps εy = εx (the closed form), not the tilt branch."""
-    out = tmp_path / "an.csv"
-    assert main(["simulate", "AN", "--cell", "--ridge-ratio", "0", "--increments", "10", "--csv", str(out)]) == 0
-    last = list(csv.reader(out.open()))[-1]
-    assert float(last[3]) > 0.05 and float(last[4]) == pytest.approx(float(last[3]), rel=0.02)
+    """The default (unsprung ridges, ``--ridge-ratio 0``): the free-panel AN cell keeps εy = εx (the
+    closed form); ``--ridge-ratio 1`` (every fold alike) takes the tilt branch."""
+    for ratio, on_closed_form in ((None, True), ("0", True), ("1", False)):
+        out = tmp_path / f"an{ratio}.csv"
+        extra = [] if ratio is None else ["--ridge-ratio", ratio]
+        assert main(["simulate", "AN", "--cell", "--increments", "10", "--csv", str(out)] + extra) == 0
+        last = list(csv.reader(out.open()))[-1]
+        assert float(last[3]) > 0.05
+        assert (float(last[4]) == pytest.approx(float(last[3]), rel=0.02)) is on_closed_form
 
 
 def test_cli_tube_without_panels_is_a_circular_plate_mesh(tmp_path, capsys):

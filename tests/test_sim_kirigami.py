@@ -9,6 +9,7 @@ from kiriskin.configuration import configure
 from kiriskin.kinematics import design_max_state
 from kiriskin.sim import bc as B
 from kiriskin.sim.analysis import closed_form, compare_branches, run_cell, run_sheet, run_tube
+from kiriskin.sim.calibration import PETG_PANELS
 from kiriskin.sim.kirigami import build
 from kiriskin.sim.problem import Problem
 
@@ -42,9 +43,10 @@ def test_soft_folds_follow_closed_form_planar_panels(name):
     _follows_closed_form(run_cell(d, n_increments=20, planar=True, theta_end=0.9 * _theta_star(d)), d)
 
 
-def test_an_with_free_panels_tilts_out_of_plane_instead():
-    """Documented behaviour: with panels free out of plane, AN trades pop-up folding for panel tilt."""
-    r = run_cell(catalogue.get("AN"), n_increments=20, eps_end=0.05)
+def test_an_with_free_panels_and_every_fold_alike_tilts_out_of_plane_instead():
+    """Documented behaviour: with panels free out of plane and the ridges as stiff as the other folds
+    (ridge ratio 1), AN trades pop-up folding for panel tilt."""
+    r = run_cell(catalogue.get("AN"), n_increments=20, eps_end=0.05, ridge_ratio=1.0)
     km = r.km
     x = km.model.nodes + r.path.u(r.path.n - 1, km.model.n_nodes)
     assert np.ptp(x[km.octagons][..., 2]) > 0.05 * km.Lx
@@ -52,11 +54,12 @@ def test_an_with_free_panels_tilts_out_of_plane_instead():
 
 
 @pytest.mark.parametrize("name", ["AN", "AP"])
-def test_free_panel_an_ap_prefer_the_tilt_branch_to_the_closed_form(name):
-    """Why ``planar`` exists: at the same εx the closed-form branch (solved flat, then released)
-    is an equilibrium of the free-panel cell, but the tilt branch the path takes stores far less energy."""
+def test_free_panel_an_ap_with_every_fold_alike_prefer_the_tilt_branch_to_the_closed_form(name):
+    """Why ``planar`` exists: with ridge ratio 1, at the same εx the closed-form branch (solved flat,
+    then released) is an equilibrium of the free-panel cell, but the tilt branch the path takes stores
+    far less energy."""
     d = catalogue.get(name)
-    c = compare_branches(d, 0.6)
+    c = compare_branches(d, 0.6, ridge_ratio=1.0)
     span = np.ptp(closed_form(d, np.linspace(0, 0.9 * _theta_star(d), 50)).eps_y)
     assert c.kin_converged and abs(c.kin_eps_y - c.closed_eps_y) < 0.02 * span and c.kin_panel_z < 0.03 * 25.0
     assert abs(c.free_eps_y - c.closed_eps_y) > 0.2 * span  # the path leaves the closed form
@@ -70,17 +73,19 @@ def test_sn_free_panels_have_one_branch():
 
 
 @pytest.mark.parametrize("name", ["AN", "AP"])
-def test_free_panel_an_ap_follow_the_closed_form_with_the_papers_connectors(name):
-    """Panels free out of plane, the default small seed, fold stiffness only between flaps and
-    panels (the paper's FE connectors; an unsprung ridge): AN and AP follow Eq. (3)/(4)."""
+def test_free_panel_an_ap_follow_the_closed_form_with_the_default_unsprung_ridges(name):
+    """Panels free out of plane, the default small seed and the default preset, whose fold stiffness
+    is only between flaps and panels (the paper's FE connectors; an unsprung ridge, which the shell FE
+    cross-check supports): AN and AP follow Eq. (3)/(4)."""
+    assert PETG_PANELS.ridge_ratio == 0.0
     d = catalogue.get(name)
-    _follows_closed_form(run_cell(d, n_increments=20, ridge_ratio=0.0, theta_end=0.9 * _theta_star(d)), d)
+    _follows_closed_form(run_cell(d, n_increments=20, theta_end=0.9 * _theta_star(d)), d)
 
 
 @pytest.mark.parametrize("name", ["AN", "AP"])
 def test_with_an_unsprung_ridge_the_free_cell_has_one_stable_branch(name):
     """The path and the released closed-form branch are the same state, and it is stable."""
-    c = compare_branches(catalogue.get(name), 0.6, ridge_ratio=0.0)
+    c = compare_branches(catalogue.get(name), 0.6)  # the default: unsprung ridges
     assert c.kin_converged and c.kin_min_eig > 0
     assert c.free_energy == pytest.approx(c.kin_energy, rel=1e-6)
     assert c.free_eps_y == pytest.approx(c.closed_eps_y, rel=1e-3)
@@ -88,7 +93,7 @@ def test_with_an_unsprung_ridge_the_free_cell_has_one_stable_branch(name):
 
 def test_ridge_ratio_scales_only_the_ridges():
     d = catalogue.get("AN")
-    k1, k0 = build(d, "cell").model, build(d, "cell", ridge_ratio=0.25).model
+    k1, k0 = build(d, "cell", ridge_ratio=1.0).model, build(d, "cell", ridge_ratio=0.25).model
     ridge = k1.hinge_group == k1.hinge_groups.index("ridge")
     assert ridge.sum() == 8
     np.testing.assert_allclose(k0.hinge_k[ridge], 0.25 * k1.hinge_k[ridge], rtol=1e-15)
@@ -99,9 +104,11 @@ def test_ridge_ratio_scales_only_the_ridges():
 
 @pytest.mark.parametrize("name", ["AN", "AP"])
 def test_free_panel_an_ap_follow_the_closed_form_from_a_prefolded_reference(name):
-    """A stress-free reference folded to θ0 = 0.2 min λ (not the default, see docs) keeps free panels flat."""
+    """A stress-free reference folded to θ0 = 0.2 min λ (not the default, see docs) keeps free panels
+    flat even with every fold alike (ridge ratio 1)."""
     d = catalogue.get(name)
-    _follows_closed_form(run_cell(d, n_increments=20, imperfection=0.2, theta_end=0.9 * _theta_star(d)), d)
+    _follows_closed_form(run_cell(d, n_increments=20, imperfection=0.2, ridge_ratio=1.0,
+                                  theta_end=0.9 * _theta_star(d)), d)
 
 
 def test_tangent_of_stress_free_cell_has_the_mechanism_in_its_null_space():
@@ -131,7 +138,8 @@ def test_tangent_of_stress_free_cell_has_the_mechanism_in_its_null_space():
 def test_stiff_folds_lose_the_mechanism():
     d = catalogue.get("SN")
     soft = run_cell(d, n_increments=12, eps_end=0.03)
-    stiff = run_cell(d, n_increments=12, eps_end=0.03, fold_k=1000.0)  # the paper's k = 1 in N·m/rad
+    # the paper's k = 1 in N·m/rad on every fold line, the ridges too
+    stiff = run_cell(d, n_increments=12, eps_end=0.03, fold_k=1000.0, ridge_ratio=1.0)
     cf = closed_form(d, stiff.obs.theta[-1])
     assert stiff.obs.h[-1].max() < 0.5 * soft.obs.h[-1].min()  # no pop-up to speak of
     assert stiff.obs.theta[-1] < 0.85 * soft.obs.theta[-1]

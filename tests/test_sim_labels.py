@@ -15,14 +15,15 @@ from kiriskin.sim.report import (HEIGHT_DEPARTURE_TOL, STRAIN_DEPARTURE_TOL, bra
 
 @pytest.fixture(scope="module")
 def runs():
-    """The demo's default free-panel cells (every fold alike) and AN with the paper's connectors."""
-    return {"AN": run_cell(catalogue.get("AN"), n_increments=12),
+    """The demo's free-panel cells: AN with every fold alike (ridge ratio 1), and SN and AN with the
+    default preset's unsprung ridges (the paper's connectors)."""
+    return {"AN ridge 1": run_cell(catalogue.get("AN"), n_increments=12, ridge_ratio=1.0),
             "SN": run_cell(catalogue.get("SN"), n_increments=12),
-            "AN ridge 0": run_cell(catalogue.get("AN"), n_increments=12, ridge_ratio=0.0)}
+            "AN": run_cell(catalogue.get("AN"), n_increments=12)}
 
 
 def test_departure_measures_eps_y_against_eq3_at_the_measured_theta(runs):
-    r = runs["AN"]
+    r = runs["AN ridge 1"]
     o = r.obs
     # independent route: Eq. (3) typed from the paper for AN (w = 0), at the measured theta
     d = catalogue.get("AN").with_(Lx=1.0, Ly=1.0, unit="1")
@@ -39,8 +40,9 @@ def test_departure_measures_eps_y_against_eq3_at_the_measured_theta(runs):
 
 
 def test_free_an_is_labelled_off_the_closed_form_and_followers_keep_their_name(runs, tmp_path):
-    assert branch_label("AN", runs["AN"], panels="free panels").startswith("AN (free panels, off the closed form: ")
-    for name in ("SN", "AN ridge 0"):
+    assert branch_label("AN ridge 1", runs["AN ridge 1"], panels="free panels").startswith(
+        "AN ridge 1 (free panels, off the closed form: ")
+    for name in ("SN", "AN"):
         dep = closed_form_departure(runs[name])
         assert dep.strain <= STRAIN_DEPARTURE_TOL and dep.height <= HEIGHT_DEPARTURE_TOL
         assert branch_label(name, runs[name], panels="free panels") == name
@@ -54,7 +56,7 @@ def test_no_mechanism_has_no_closed_form_to_leave():
 
 
 def test_simulate_cli_warns_when_the_cell_leaves_the_closed_form(capsys):
-    assert main(["simulate", "AN", "--cell", "--increments", "12"]) == 0
+    assert main(["simulate", "AN", "--cell", "--increments", "12", "--ridge-ratio", "1"]) == 0
     assert "warning: AN: the path left the closed form" in capsys.readouterr().err
-    assert main(["simulate", "AN", "--cell", "--increments", "12", "--ridge-ratio", "0"]) == 0
+    assert main(["simulate", "AN", "--cell", "--increments", "12"]) == 0  # the default: unsprung ridges
     assert "left the closed form" not in capsys.readouterr().err

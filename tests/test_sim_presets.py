@@ -28,11 +28,15 @@ def test_preset_fold_k_and_ridge_ratio_equal_the_keywords():
     # every fold: the paper's three connectors per fold line, the ridges at half of it
     want = np.where(ridge, 0.5, 1.0)[folds] * 3.0 * 0.02 / L[folds]
     np.testing.assert_allclose(a.model.hinge_k[folds], want, rtol=K_RTOL)
-    # calibrated (no fold_k): the substrate's fold stiffness, image hinges included
+    # calibrated (no fold_k): the substrate's fold stiffness, image hinges included; the default
+    # preset's ridges unsprung
     c = build(d, "cell", preset=PETG_PANELS, imperfection=0)
     fc = c.model.hinge_law == FOLD
+    rc = c.model.hinge_group == HINGE_GROUPS.index("ridge")
+    assert rc.sum() == 8 and PETG_PANELS.ridge_ratio == 0.0
     np.testing.assert_allclose(c.model.hinge_k[fc],
-                               fold_stiffness(2200.0, 0.38, 0.05, c.model.hinge_length[fc]), rtol=K_RTOL)
+                               np.where(rc, 0.0, 1.0)[fc]
+                               * fold_stiffness(2200.0, 0.38, 0.05, c.model.hinge_length[fc]), rtol=K_RTOL)
     np.testing.assert_allclose(kirigami_fold_k(PETG_PANELS, [2.0]), fold_stiffness(2200.0, 0.38, 0.05, [2.0]))
 
 

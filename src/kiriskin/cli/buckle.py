@@ -13,7 +13,8 @@ def register(sub) -> None:
     p.add_argument("--circ", type=int, default=4)
     p.add_argument("--no-panels", action="store_true")
     p.add_argument("--fold-k", type=float, default=None, help="connector stiffness k in N mm/rad (3 per fold)")
-    p.add_argument("--ridge-ratio", type=float, default=1.0, help="ridge fold stiffness over the other folds' (default 1)")
+    p.add_argument("--ridge-ratio", type=float, default=None,
+                   help="ridge fold stiffness over the other folds' (default: the preset's, 0 with panels)")
     p.add_argument("--modes", type=int, default=4, help="number of modes (default 4)")
     p.add_argument("--vtk", default=None, help="folder for the mode shapes (.vtu)")
     p.set_defaults(func=run)

@@ -21,7 +21,8 @@ def register(sub) -> None:
     p.add_argument("--mesh", type=float, default=None, metavar="SIZE_MM", help="shell element size (mm)")
     p.add_argument("--crease", type=float, default=None, metavar="WIDTH_MM", help="crease strip width (mm)")
     p.add_argument("--ideal-folds", action="store_true", help="shell folds as perfect hinges")
-    p.add_argument("--ridge-ratio", type=float, default=1.0, help="bar-and-hinge ridge fold stiffness ratio")
+    p.add_argument("--ridge-ratio", type=float, default=None,
+                   help="bar-and-hinge ridge fold stiffness ratio (default: the preset's, 0 with panels)")
     p.add_argument("--strain", type=float, default=None, help="final eps_x (default: closed form at 0.95 theta*)")
     p.add_argument("--increments", type=int, default=20, help="increments of each model (default 20)")
     p.add_argument("--keep", default=None, metavar="DIR", help="leave the shell model's decks and results in DIR")

@@ -48,8 +48,9 @@ def register(sub) -> None:
     p.add_argument("--fold-k", type=float, default=None,
                    help="the paper's connector stiffness k in N mm/rad (3 per fold line); default: calibrated")
     p.add_argument("--ridge-ratio", type=float, default=None,
-                   help="ridge fold stiffness over the other folds' (default: the preset's, 1; 0: the paper's FE, "
-                        "connectors only between pop-ups and panels)")
+                   help="ridge fold stiffness over the other folds' (default: the preset's: 0 with panels, the "
+                        "paper's FE connectors between pop-ups and panels only, which the shell FE supports; "
+                        "1 without panels; 1 = every fold line alike)")
     p.add_argument("--planar", action="store_true",
                    help="cell/sheet: hold the panels at z = 0 (taped to a surface)")
     p.add_argument("--arc-length", action="store_true",
@@ -330,7 +331,8 @@ def _branch_warnings(r) -> list[str]:
     return [f"the path left the closed form (eps_y off by {100 * dep.eps_y:.0f} % of the strain range, "
             f"tip heights by {100 * dep.height:.0f} % of their maxima): another branch than the mechanism "
             "of Eq. (3)/(4), e.g. free panels tilting out of plane (docs/simulator.md, 'Free-panel AN "
-            "and AP'); --ridge-ratio 0 (the paper's connectors) or --planar follow the closed form"]
+            "and AP'); --ridge-ratio 0 (the paper's connectors, the default with panels) or --planar "
+            "follow the closed form"]
 
 
 def substrate_section(km) -> float:

@@ -29,7 +29,7 @@ def _interp(x, xp, fp):
     return np.interp(x, np.asarray(xp)[o], np.asarray(fp)[o], left=np.nan, right=np.nan)
 
 
-def compare_cell(design, *, eps_end: float | None = None, n_increments: int = 20, ridge_ratio: float = 1.0,
+def compare_cell(design, *, eps_end: float | None = None, n_increments: int = 20, ridge_ratio: float | None = None,
                  folder=None, **fe_options) -> CellComparison:
     """Run :func:`kiriskin.sim.analysis.run_cell` and :func:`kiriskin.fe.analysis.run_cell` to the same εx."""
     from kiriskin.fe.analysis import run_cell as fe_cell
@@ -117,7 +117,7 @@ class TubeComparison:
 
 
 def compare_tube(design, *, n_axial: int = 5, n_circ: int = 4, displacement: float = 20.0, n_increments: int = 20,
-                 ridge_ratio: float = 1.0, folder=None, preset=None, **fe_options) -> TubeComparison:
+                 ridge_ratio: float | None = None, folder=None, preset=None, **fe_options) -> TubeComparison:
     """Run the shell tube (:func:`kiriskin.fe.layout_run.run_layout`) and the bar-and-hinge tube
     (:func:`kiriskin.sim.analysis.run_tube`, hinged ends) of the same design, the latter to the cap
     displacement the shell model reached."""

@@ -377,7 +377,7 @@ class BranchComparison:
 
 
 def compare_branches(design: Design, fraction: float = 0.6, *, n_increments: int = 20,
-                     imperfection: float = 0.02, ridge_ratio: float = 1.0) -> BranchComparison:
+                     imperfection: float = 0.02, ridge_ratio: float | None = None) -> BranchComparison:
     """Energy of the free-panel path against the closed-form branch at ``εx(fraction · θ*)``."""
     import scipy.sparse.linalg as spla
 

@@ -225,7 +225,11 @@ def kirigami_fold_k(preset: Preset, fold_length):
 
 
 #: PETG specimen with 0.5 mm stiffening panels (panel region 0.55 mm) on a 0.05 mm substrate.
-PETG_PANELS = Preset("petg-panels")
+#: Its ridges are unsprung (``ridge_ratio = 0``): the shell FE cross-check (``docs/fe.md``), every
+#: fold line a crease strip alike, follows the closed-form kinematics of free-panel AN and AP cells,
+#: as the bar-and-hinge cell does with unsprung ridges and does not with every fold alike (its
+#: panels crinkle off the mechanism, a property of the discretisation).
+PETG_PANELS = Preset("petg-panels", ridge_ratio=0.0)
 #: The PETG tube as fabricated: :data:`PETG_PANELS` with the specimen's compliance (:class:`Specimen`
 #: defaults: 10 mm elastic end strips, 1 mm tape bands, creases at half the substrate's stiffness).
 PETG_SPECIMEN = PETG_PANELS.with_(name="petg-specimen", specimen=Specimen())

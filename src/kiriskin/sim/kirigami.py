@@ -222,10 +222,12 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         by default: the folds calibrated from the substrate, SPEC §8).
     ridge_ratio : stiffness of every ridge fold (the fold between a hinge's two flaps) over
         the stiffness it would otherwise get (calibrated or from ``fold_k``); ``None``: the
-        preset's (1 by default). ``1``: all fold
+        preset's (0 for :data:`~kiriskin.sim.calibration.PETG_PANELS` and
+        :data:`~kiriskin.sim.calibration.PETG_SPECIMEN`, 1 for the others). ``1``: all fold
         lines alike, as the specimen's dotted-cut creases are. The paper's FE puts its
         connectors "between pop-ups and octagonal panels" only; ``0`` (an unsprung ridge) is
-        that reading. It decides the branch free-panel AN and AP cells take (see
+        that reading, and the one the shell FE cross-check supports for panels (``docs/fe.md``).
+        It decides the branch free-panel AN and AP cells take (see
         ``docs/simulator.md``, *Free-panel AN and AP*).
     imperfection, seed : the stress-free imperfect reference shape. ``"mechanism"``: the
         rigidly folded state (:func:`kiriskin.configuration.configure`) at

@@ -353,11 +353,11 @@ def demo_step(out_dir: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []
     cells = {}
-    # free panels for all, every fold line alike; AN and AP also with the paper's FE connectors
-    # (fold stiffness between flaps and panels only, an unsprung ridge), the setting in which
-    # their free panels stay flat (docs/simulator.md, "Free-panel AN and AP")
-    runs = [(n, n, 1.0) for n in ("SN", "SP", "AN", "AP", "NM")]
-    runs += [(f"{n} ridge 0", f"{n}_ridge0", 0.0) for n in ("AN", "AP")]
+    # free panels for all, with the preset's unsprung ridges (the shell FE's kinematics, docs/fe.md);
+    # AN and AP also with every fold line alike (ridge ratio 1), on which the bar-and-hinge panels
+    # crinkle off the mechanism (docs/simulator.md, "Free-panel AN and AP"; labelled so)
+    runs = [(n, n, None) for n in ("SN", "SP", "AN", "AP", "NM")]
+    runs += [(f"{n} ridge 1", f"{n}_ridge1", 1.0) for n in ("AN", "AP")]
     for label, stem, ridge in runs:
         r = run_cell(catalogue.get(label.split()[0]), n_increments=20, ridge_ratio=ridge)
         cells[label] = r
