@@ -86,6 +86,20 @@ def test_paper_tube_set_with_panels_is_smooth_and_resumes(tmp_path):
     assert (tmp_path / "paper_tubes_fig8.png").stat().st_size > 10_000
 
 
+def test_auxetic_designs_are_sn_and_an_as_the_paper_says():
+    """The table's ``auxetic`` column: the paper (Section 5.2) calls the tubes of its Fig. 9(a), (c),
+    SN and AN, auxetic; independently, their closed-form εy along the mechanism has εx's sign."""
+    from kiriskin import catalogue
+    from kiriskin.configuration import configure
+    from kiriskin.sim.paper import is_auxetic
+
+    assert [n for n in ("SN", "SP", "AN", "AP") if is_auxetic(n)] == ["SN", "AN"]
+    for n in ("SN", "SP", "AN", "AP"):
+        d = catalogue.get(n)
+        ex, ey = configure(d, 0.3 * min(d.lam)).strains[:2]
+        assert (ex * ey > 0) is is_auxetic(d), (n, ex, ey)
+
+
 def test_paper_tubes_cli_refuses_a_design(capsys):
     from kiriskin.cli import main
 
@@ -106,7 +120,7 @@ def test_thin_tubes_are_jagged_and_tubes_with_panels_smooth():
     kw = dict(n_axial=2, n_circ=4, displacement=1.0, n_increments=10)
     # SN (thin jagged, with panels smooth) is read off the same way in
     # test_sim_kirigami.py::test_tube_without_panels_buckles_locally_with_a_jagged_force_curve;
-    # here the auxetic thin tube SP (one run saves the suite's time)
+    # here the non-auxetic thin tube SP (one run saves the suite's time)
     o = run_tube(catalogue.get("SP"), preset=PETG_NO_PANELS, **kw).obs
     assert force_drops(o.displacement, o.force).count > 0
     smooth = run_tube(catalogue.get("SP"), n_axial=2, n_circ=4, displacement=1.0, n_increments=4).obs

@@ -35,10 +35,22 @@ from kiriskin.sim.jaggedness import DROP_THRESHOLD, force_drops
 
 log = logging.getLogger(__name__)
 
-#: The paper's four designs of Fig. 8 (non-auxetic SN, SP; auxetic AN, AP).
+#: The paper's four designs of Fig. 8 (auxetic SN, AN; non-auxetic SP, AP: the second letter is the
+#: sign of the Poisson ratio, and the paper's Section 5.2 calls the tubes of Fig. 9(a), (c) auxetic).
 PAPER_DESIGNS: tuple[str, ...] = ("SN", "SP", "AN", "AP")
-#: The designs the paper calls auxetic (the others non-auxetic).
-AUXETIC: frozenset = frozenset({"AN", "AP"})
+
+
+def is_auxetic(design) -> bool:
+    """Whether a design (or a catalogue name) is auxetic: its closed-form Poisson ratio at the
+    maximum strain state is negative (:func:`kiriskin.kinematics.design_max_state`).
+
+    >>> [is_auxetic(n) for n in PAPER_DESIGNS]
+    [True, False, True, False]
+    """
+    from kiriskin import catalogue, kinematics
+
+    d = catalogue.get(design) if isinstance(design, str) else design
+    return bool(float(kinematics.design_max_state(d).nu) < 0)
 #: Displacements (fractions of the run's end) at which deformed snapshots are kept.
 SNAPSHOTS: tuple[float, ...] = (0.0, 0.5, 1.0)
 
@@ -127,7 +139,7 @@ def jaggedness_table(records: list[TubeRecord], *, threshold: float = DROP_THRES
         j = force_drops(rec.displacement, rec.force, threshold=threshold)
         m = rec.meta
         rows.append(dict(tube=rec.name, design=rec.design, panels=rec.panels,
-                         auxetic=rec.design in AUXETIC, reached_mm=round(m["reached_mm"], 4),
+                         auxetic=is_auxetic(rec.design), reached_mm=round(m["reached_mm"], 4),
                          completed=m["completed"], stop_reason=m["message"] or "reached the target",
                          increments=m["increments"], jumps=m["jumps"], max_force_N=float(np.max(rec.force)),
                          end_force_N=float(rec.force[-1]), drops=j.count, drops_per_mm=round(j.per_mm, 4),
