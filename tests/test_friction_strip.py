@@ -122,6 +122,18 @@ def test_cli_strip_json(capsys):
     assert d["design"] == "AP" and d["anisotropy"] == pytest.approx(predict_strip([catalogue.get("AP")]).anisotropy[0])
 
 
+def test_cli_ridge_ratio_reaches_the_skin(capsys):
+    """``--ridge-ratio 1``: the strip of every fold alike, as the previous solver recorded it."""
+    from kiriskin.cli import main
+
+    assert main(["friction", "AP", "--strip", "--json", "--ridge-ratio", "1"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    up, down = PREVIOUS_CATALOGUE["AP"]
+    assert d["up_N"] == pytest.approx(up, rel=PREVIOUS_TOL) and d["down_N"] == pytest.approx(down, rel=PREVIOUS_TOL)
+    assert main(["friction", "AP", "--strip", "--ridge-ratio", "-1"]) == 2
+    assert "ridge_ratio" in capsys.readouterr().err
+
+
 def test_every_catalogue_design_with_a_mechanism_is_predicted():
     # FIG4's reversal converges only with full Newton steps: the careful retry of a lone design
     names = [n for n in catalogue.names() if catalogue.get(n).has_global_mechanism]

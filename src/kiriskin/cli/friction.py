@@ -53,6 +53,9 @@ def register(sub) -> None:
                    help="strip: indentation of the tallest pop-up into the foam, mm (default 1)")
     p.add_argument("--csv", default=None, metavar="DIR", help="tube: write the trace, one lab CSV per cycle, here")
     p.add_argument("--png", default=None, help="tube: figure of both strokes with the skin at a stick and a slip")
+    p.add_argument("--ridge-ratio", type=float, default=None,
+                   help="ridge fold stiffness over the other folds' (default: the preset's, 0: unsprung ridges, "
+                        "as the shell FE cross-check says; 1: every fold alike, the default before 2026-12-17)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -92,13 +95,20 @@ def run(args) -> int:
     return rc
 
 
+def _preset(args):
+    """The skin's preset: :data:`~kiriskin.sim.calibration.PETG_PANELS` with ``--ridge-ratio`` put in."""
+    from kiriskin.sim.calibration import PETG_PANELS
+
+    return PETG_PANELS.overridden(ridge_ratio=args.ridge_ratio)
+
+
 def _run_one(args, design, setup) -> int:
     from kiriskin.friction.trace import reduce_prediction, summary
     from kiriskin.friction.tube import predict_tube
 
     tick, close = _progress(args)
     try:
-        pred = predict_tube(design, setup, progress=tick)
+        pred = predict_tube(design, setup, progress=tick, preset=_preset(args))
     finally:
         close()
     reduced = reduce_prediction(pred, args.csv)
@@ -128,7 +138,7 @@ def _run_strip(args, designs, setup) -> int:
     from kiriskin.friction.strip import StripSetup, predict_strip
 
     kw = {} if args.indentation is None else {"indentation_mm": args.indentation}
-    r = predict_strip(designs, StripSetup(drag=setup, **kw))
+    r = predict_strip(designs, StripSetup(drag=setup, **kw), preset=_preset(args))
     for d in r.to_dicts():
         if args.json:
             print(json.dumps(d))
