@@ -123,13 +123,18 @@ def test_cli_strip_json(capsys):
 
 
 def test_cli_ridge_ratio_reaches_the_skin(capsys):
-    """``--ridge-ratio 1``: the strip of every fold alike, as the previous solver recorded it."""
+    """The drag's skin has every fold alike (the previous solver's recorded strip, by default and
+    with ``--ridge-ratio 1``); ``--ridge-ratio 0`` (unsprung ridges) changes AN's down force."""
     from kiriskin.cli import main
+    from kiriskin.friction.params import SKIN_PRESET
 
-    assert main(["friction", "AP", "--strip", "--json", "--ridge-ratio", "1"]) == 0
-    d = json.loads(capsys.readouterr().out)
-    up, down = PREVIOUS_CATALOGUE["AP"]
-    assert d["up_N"] == pytest.approx(up, rel=PREVIOUS_TOL) and d["down_N"] == pytest.approx(down, rel=PREVIOUS_TOL)
+    assert SKIN_PRESET.ridge_ratio == 1.0 and PREVIOUS_PRESET.ridge_ratio == 1.0
+    up, down = PREVIOUS_CATALOGUE["AN"]
+    for extra in ([], ["--ridge-ratio", "1"], ["--ridge-ratio", "0"]):
+        assert main(["friction", "AN", "--strip", "--json"] + extra) == 0
+        d = json.loads(capsys.readouterr().out)
+        assert d["up_N"] == pytest.approx(up, rel=1e-3)
+        assert (d["down_N"] == pytest.approx(down, rel=PREVIOUS_TOL)) is (extra[-1:] != ["0"]), (extra, d)
     assert main(["friction", "AP", "--strip", "--ridge-ratio", "-1"]) == 2
     assert "ridge_ratio" in capsys.readouterr().err
 

@@ -54,8 +54,8 @@ def register(sub) -> None:
     p.add_argument("--csv", default=None, metavar="DIR", help="tube: write the trace, one lab CSV per cycle, here")
     p.add_argument("--png", default=None, help="tube: figure of both strokes with the skin at a stick and a slip")
     p.add_argument("--ridge-ratio", type=float, default=None,
-                   help="ridge fold stiffness over the other folds' (default: the preset's, 0: unsprung ridges, "
-                        "as the shell FE cross-check says; 1: every fold alike, the default before 2026-12-17)")
+                   help="ridge fold stiffness over the other folds' (default 1: every fold alike; 0: unsprung "
+                        "ridges, the simulator's default with panels, docs/friction.md)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -96,10 +96,10 @@ def run(args) -> int:
 
 
 def _preset(args):
-    """The skin's preset: :data:`~kiriskin.sim.calibration.PETG_PANELS` with ``--ridge-ratio`` put in."""
-    from kiriskin.sim.calibration import PETG_PANELS
+    """The skin's preset: :data:`~kiriskin.friction.params.SKIN_PRESET` with ``--ridge-ratio`` put in."""
+    from kiriskin.friction.params import SKIN_PRESET
 
-    return PETG_PANELS.overridden(ridge_ratio=args.ridge_ratio)
+    return SKIN_PRESET.overridden(ridge_ratio=args.ridge_ratio)
 
 
 def _run_one(args, design, setup) -> int:

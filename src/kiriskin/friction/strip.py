@@ -37,10 +37,10 @@ import numpy as np
 from kiriskin import kinematics
 from kiriskin.design import Design
 from kiriskin.errors import AnalysisError, bad_value
-from kiriskin.friction.params import TANGENTIAL_RATIO, DragSetup
+from kiriskin.friction.params import SKIN_PRESET, TANGENTIAL_RATIO, DragSetup
 from kiriskin.friction.tube import tip_owner
 from kiriskin.sim import bc as B
-from kiriskin.sim.calibration import PETG_PANELS, Preset
+from kiriskin.sim.calibration import Preset
 
 log = logging.getLogger(__name__)
 
@@ -87,7 +87,7 @@ def design_arrays(designs: Sequence[Design]):
 
 
 def tube_theta(designs: Sequence[Design], open_mm: float, n_axial: int = 5, *,
-               preset: Preset = PETG_PANELS) -> np.ndarray:
+               preset: Preset = SKIN_PRESET) -> np.ndarray:
     """Panel rotation θ (rad) at which a tube of ``n_axial`` cells opened by ``open_mm`` has its
     axial strain ``εx(θ) = open_mm / (2 n_axial Lx)`` (``Lx`` in mm, the simulator's size rule), from
     the closed form on ``[0, θ*]`` by bisection, all designs at once. A target past the design's
@@ -134,7 +134,7 @@ class OpenedCell:
     tip_type: np.ndarray
 
 
-def opened_cell(design: Design, theta: float, *, preset: Preset = PETG_PANELS, prestress: bool = False) -> OpenedCell:
+def opened_cell(design: Design, theta: float, *, preset: Preset = SKIN_PRESET, prestress: bool = False) -> OpenedCell:
     """The periodic cell of ``design`` opened rigidly to ``theta`` (see the module docstring).
 
     ``prestress``: rest angles of the flat sheet (the folds pull the pop-ups back; the cell first
@@ -340,7 +340,7 @@ CAREFUL_MAX_CUTS: int = 6
 STRIP_BATCH: int = 32
 
 
-def predict_strip(designs: Sequence[Design], setup: StripSetup = StripSetup(), *, preset: Preset = PETG_PANELS,
+def predict_strip(designs: Sequence[Design], setup: StripSetup = StripSetup(), *, preset: Preset = SKIN_PRESET,
                   batch: int = STRIP_BATCH, progress=None) -> StripResult:
     """Up and down friction of the periodic strip for every design (see the module docstring).
 

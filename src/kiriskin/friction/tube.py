@@ -28,8 +28,8 @@ import numpy as np
 
 from kiriskin.design import Design
 from kiriskin.errors import AnalysisError
-from kiriskin.friction.params import TANGENTIAL_RATIO, DragSetup
-from kiriskin.sim.calibration import PETG_PANELS, Preset
+from kiriskin.friction.params import SKIN_PRESET, TANGENTIAL_RATIO, DragSetup
+from kiriskin.sim.calibration import Preset
 
 log = logging.getLogger(__name__)
 
@@ -170,7 +170,7 @@ def tip_owner(n_nodes: int, tips: np.ndarray, tip_type: np.ndarray) -> np.ndarra
     return own
 
 
-def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Preset = PETG_PANELS,
+def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Preset = SKIN_PRESET,
                  n_axial: int = 5, n_circ: int = 4, progress=None) -> TubePrediction:
     """The paper's drag test of ``design`` (see the module docstring).
 
