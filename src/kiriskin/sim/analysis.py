@@ -251,13 +251,18 @@ def _initial_stiffness(problem: Problem) -> float:
 SPECIMEN_FAST_ITER = 6
 
 
+#: How :func:`run_tube` finds the end of a snap by default (:func:`~kiriskin.sim.newton.solve_newton`'s ``jump``).
+TUBE_JUMP = "relax"
+
+
 def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Preset = PETG_PANELS,
              fold_k: float | None = None, ridge_ratio: float | None = None, displacement: float = 20.0,
              n_increments: int = 40, imperfection: float = 0.02, ends: Literal["hinged", "clamped"] = "hinged",
              control: Literal["displacement", "arc-length"] = "displacement", noise: float = 0.0,
              noise_seed: int = 0, snap: bool | None = None, subdivide: int | None = None,
              section: Literal["polygon", "circle"] | None = None, specimen: Specimen | None = None,
-             on_increment=None, field: RandomField | None = None) -> Result:
+             on_increment=None, field: RandomField | None = None, jump: str | None = None,
+             snap_after: int | None = None) -> Result:
     """Tube pulled by ``displacement`` (mm) between its rigid end caps.
 
     ``ends`` (see :func:`kiriskin.sim.kirigami.build`): ``"hinged"`` joins the end
@@ -297,8 +302,9 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
         # thin skin's time went to such increments before each jump (docs/simulator.md)
         spec = km.preset.specimen
         fast = SPECIMEN_FAST_ITER if spec is not None and not spec.is_rigid else 4
+        kw = {} if snap_after is None else dict(snap_after=snap_after)
         path = solve_newton(problem, displacement, n_steps=n_increments, snap=snap, give_up=snap, fast_iter=fast,
-                            on_increment=cb)
+                            on_increment=cb, jump=TUBE_JUMP if jump is None else jump, **kw)
     else:
         path = solve_mgdcm(problem, lam_bar=displacement / n_increments, n_steps=8 * n_increments,
                            stop=lambda z, lam: lam >= displacement, on_increment=cb)

@@ -13,11 +13,13 @@ the correction (:func:`~kiriskin.sim.newton.converged_step`), and adds no ``1e-8
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
 
 import numpy as np
 
 from kiriskin.errors import bad_value
-from kiriskin.sim.newton import Tolerances, converged_step, solver_floors as _floors
+from kiriskin.sim.newton import (DIVERGED, NO_PROGRESS_ITER, Tolerances, converged_step, correct,
+                                 positive_definite, solver_floors as _floors)
 from kiriskin.sim.path import Path, PathRecorder
 from kiriskin.sim.problem import Problem, SolverError
 
@@ -74,7 +76,7 @@ def _solve_pair(problem, ev):
     return lu.solve(ev.dR_dlam), lu.solve(ev.residual)
 
 
-def _increment(problem, q, lam, ev, bar, sign, prev_pred, gsp0, max_iter, tol, floors):
+def _increment(problem, q, lam, ev, bar, sign, prev_pred, gsp0, max_iter, tol, floors, give_up=False):
     ffloor, lfloor = floors
     dqp, dqr = _solve_pair(problem, ev)
     pp = float(dqp @ dqp)
@@ -90,11 +92,17 @@ def _increment(problem, q, lam, ev, bar, sign, prev_pred, gsp0, max_iter, tol, f
     pred1 = dqp
     dq_norm = float(np.linalg.norm(dq))
     prev = np.inf
+    r_first = np.inf
     for it in range(1, max_iter + 1):
         ev1 = problem.evaluate(q1, lam1)
         rn = float(np.linalg.norm(ev1.residual))
         if not np.isfinite(rn):
             raise SolverError(f"non-finite residual at lambda={lam1:.6g}")
+        if it == 1:
+            r_first = rn
+        elif give_up and (rn > DIVERGED * r_first or (it > NO_PROGRESS_ITER and rn > r_first)):
+            raise SolverError(f"MGDCM increment {'diverged' if rn > DIVERGED * r_first else 'made no progress'} "
+                              f"in {it} iterations near lambda={lam1:.6g}")
         if (rn <= max(tol.force * ev1.force_scale, ffloor)
                 and converged_step(dq_norm, prev, q1, q_start, tol, lfloor)):
             return q1, lam1, ev1, it, pred1, sign
@@ -108,3 +116,88 @@ def _increment(problem, q, lam, ev, bar, sign, prev_pred, gsp0, max_iter, tol, f
         prev, dq_norm = dq_norm, float(np.linalg.norm(dq))
     raise SolverError(f"MGDCM did not converge in {max_iter} iterations near lambda={lam1:.6g}")
 
+
+
+#: :func:`jump_by_arclength`: arc-length increments traced before the search gives up.
+JUMP_MAX_STEPS: int = 60
+#: :func:`jump_by_arclength`: halvings of an arc-length increment that does not converge.
+JUMP_MAX_HALVINGS: int = 6
+
+
+@dataclass(frozen=True)
+class Jump:
+    """What :func:`jump_by_arclength` found: the equilibrium ``q``, its evaluation ``ev`` at the
+    target λ, the Newton iterations spent (``iterations``, arc-length and the final correction
+    together), the arc-length increments traced (``steps``), the crossings of the target rejected
+    as unstable (``rejected``) and whether λ went back on the way (``turned``: a snap-back was
+    passed, so the state is reached by a jump, not continuously)."""
+
+    q: np.ndarray
+    ev: object
+    iterations: int
+    steps: int
+    rejected: int
+    turned: bool
+
+
+def jump_by_arclength(problem: Problem, q: np.ndarray, lam: float, ev, lam_target: float, *, lam_bar: float,
+                      tol: Tolerances = Tolerances(), floors: tuple[float, float] | None = None,
+                      max_steps: int = JUMP_MAX_STEPS, max_iter: int = 15, target_iter: int = 6,
+                      grow: float = 2.0, max_halvings: int = JUMP_MAX_HALVINGS) -> Jump:
+    """The stable equilibrium at ``lam_target`` that the path from ``(q, lam)`` leads to.
+
+    Traces the equilibrium path from the converged state ``(q, lam)`` (its evaluation ``ev``) with
+    MGDCM (first increment ``|lam_bar|`` towards ``lam_target``), through limit points and
+    snap-backs, until λ crosses ``lam_target``. Between the two states on either side of the
+    crossing λ is interpolated linearly and Newton corrects at ``lam_target`` (:func:`correct`);
+    the state is accepted only if its tangent is positive definite (a strict local minimum of the
+    potential, :func:`~kiriskin.sim.newton.positive_definite`) — what a displacement-controlled
+    test reaches after a snap. An unstable crossing is passed and the tracing goes on. Raises
+    :class:`SolverError` if no stable crossing is found within ``max_steps`` increments (or an
+    increment cannot be made to converge by ``max_halvings`` halvings).
+    """
+    if lam_bar == 0:
+        raise bad_value("lam_bar", "lam_bar != 0", lam_bar)
+    if lam_target == lam:
+        raise bad_value("lam_target", f"lam_target != lam (= {lam:.6g})", lam_target)
+    floors = _floors(problem, tol) if floors is None else floors
+    direction = float(np.sign(lam_target - lam))
+    sign, bar = direction, abs(float(lam_bar))
+    gsp0 = prev_pred = None
+    its_total = rejected = 0
+    turned = False
+    for k in range(1, max_steps + 1):
+        for _ in range(max_halvings + 1):
+            try:
+                q_b, lam_b, ev_b, its, pred, sign_new = _increment(
+                    problem, q, lam, ev, bar, sign, prev_pred, gsp0, max_iter, tol, floors, give_up=True)
+                break
+            except SolverError as exc:
+                its_total += max_iter
+                bar *= 0.5
+                log.info("jump: arc-length increment near lambda=%.6g halved (%s)", lam, exc)
+        else:
+            raise SolverError(f"arc-length jump search from lambda={lam:.6g}: an increment could not be "
+                              f"made to converge")
+        its_total += its
+        log.debug("jump: arc-length increment %d to lambda=%.6g, %d iterations, lam_bar %.3g", k, lam_b, its, bar)
+        if gsp0 is None:
+            gsp0 = float(pred @ pred)
+        turned = turned or direction * (lam_b - lam) < 0
+        if (lam - lam_target) * (lam_b - lam_target) <= 0 and lam_b != lam:
+            s = (lam_target - lam) / (lam_b - lam)
+            guess = q + s * (q_b - q)
+            try:
+                q_c, ev_c, its_c = correct(problem, guess, lam_target, q, max_iter=25, tol=tol, floors=floors,
+                                           give_up=True)
+                its_total += its_c
+                if positive_definite(problem, ev_c.tangent):
+                    return Jump(q_c, ev_c, its_total, k, rejected, turned)
+            except SolverError as exc:
+                log.info("jump: correction at the crossing near lambda=%.6g failed (%s)", lam_target, exc)
+            rejected += 1
+        q, lam, ev, prev_pred, sign = q_b, lam_b, ev_b, pred, sign_new
+        # Ramm's rule: the next increment sized for ``target_iter`` iterations (growth bounded)
+        bar *= min(grow, np.sqrt(target_iter / max(its, 1)))
+    raise SolverError(f"arc-length jump search from lambda={lam:.6g}: no stable equilibrium at "
+                      f"lambda={lam_target:.6g} in {max_steps} increments ({rejected} unstable crossings)")

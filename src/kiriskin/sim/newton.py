@@ -20,8 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from kiriskin.errors import bad_value
+from kiriskin.sim.ordering import SparseCholesky
 from kiriskin.sim.path import Path, PathRecorder
 from kiriskin.sim.problem import Problem, SolverError
 from kiriskin.tolerances import SOLVER_DISP_RTOL, SOLVER_FORCE_FLOOR, SOLVER_FORCE_RTOL, SOLVER_LENGTH_FLOOR
@@ -125,7 +127,7 @@ def potential(problem: Problem, ev) -> float:
 
 
 def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floors: tuple[float, float],
-          max_iter: int = 2000):
+          max_iter: int = 2000, definite: bool = False):
     """Equilibrium at fixed λ by descent on the total potential (damped Newton).
 
     Each step solves ``(K + μ D) δ = R`` with ``D = diag|K|`` and accepts it only if the
@@ -135,6 +137,10 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
     problem and on the step, as in :func:`correct`. No node moves by more than
     ``RELAX_MAX_MOVE`` median bar lengths in one step. A snap of a large thin skin can take
     600 steps (the 4 × 5 tube without panels near 11 mm), hence the default ``max_iter``.
+    ``definite``: take a step only from a positive definite ``K + μ D`` (:func:`definite_factor`;
+    otherwise ``μ`` grows by 5 with no trial evaluation), so every step is a descent direction
+    and no evaluation is spent on a step from an indefinite matrix, which the potential would
+    mostly reject (the 5 × 4 thin tube's first jump: 210 evaluations instead of 254).
     Returns ``(q, evaluation, iterations)`` or raises.
     """
     ffloor, lfloor = floors
@@ -158,10 +164,16 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
 
     for it in range(max_iter):
         try:
-            dq = problem.factorize(ev.tangent + mu * sp.diags(d)).solve(ev.residual)
+            Kd = ev.tangent + mu * sp.diags(d)
+            f = definite_factor(problem, Kd) if definite else problem.factorize(Kd)
         except SolverError:
+            f = None
+        if f is None:
             mu *= 5.0
+            if mu > 1e12:
+                break
             continue
+        dq = f.solve(ev.residual)
         move = float(np.max(np.linalg.norm((Tu @ dq).reshape(-1, 3), axis=1))) if n_u else 0.0
         if move > max_move:
             dq = dq * (max_move / move)
@@ -186,17 +198,72 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
     raise SolverError(f"relaxation did not find an equilibrium at lambda={lam:.6g}")
 
 
+def positive_definite(problem: Problem, K: sp.spmatrix) -> bool:
+    """Whether the reduced tangent ``K`` of ``problem`` is positive definite: the equilibrium is a
+    strict local minimum of the potential (stable under the prescribed displacements).
+
+    With ``cvxopt`` the problem's factorisation is a Cholesky when ``K`` is positive definite with
+    no pivot ``L_jj² < CHOLESKY_MIN_PIVOT · K_jj`` (:mod:`kiriskin.sim.ordering`): stable. Any
+    other factor (no ``cvxopt``, the problem's first factorisation, or a ``K`` the Cholesky refused)
+    is checked by the inertia of an ``LDLᵀ`` in the problem's order: an LU of ``K[p][:, p]`` with
+    no pivoting (:func:`lu_pivots_positive`).
+    """
+    try:
+        return definite_factor(problem, K) is not None
+    except SolverError:
+        return False
+
+
+def definite_factor(problem: Problem, K: sp.spmatrix):
+    """The problem's factor of ``K`` (:meth:`Problem.factorize`) if ``K`` is positive definite, else
+    ``None`` (the test of :func:`positive_definite`); raises :class:`SolverError` if ``K`` is singular."""
+    f = problem.factorize(K)
+    if isinstance(f, SparseCholesky):
+        return f
+    perm = problem._order.get("perm")
+    return f if lu_pivots_positive(K, np.arange(K.shape[0]) if perm is None else perm) else None
+
+
+def lu_pivots_positive(K: sp.spmatrix, perm: np.ndarray) -> bool:
+    """Whether every pivot of the LU of the symmetric ``K[p][:, p]`` without row exchanges is positive.
+
+    Without row exchanges the LU of a symmetric matrix is ``L D Lᵀ`` with ``U = D Lᵀ``, and by
+    Sylvester's law of inertia ``K`` is positive definite iff every pivot ``U_jj`` is positive. A
+    factorisation that exchanged rows anyway (an exactly zero pivot) or failed says "not positive
+    definite"."""
+    Kp = sp.csc_matrix(K)[perm][:, perm].tocsc()
+    n = Kp.shape[0]
+    try:
+        lu = spla.splu(Kp, permc_spec="NATURAL", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    except RuntimeError:
+        return False
+    if not np.array_equal(lu.perm_r, np.arange(n)) or not np.array_equal(lu.perm_c, np.arange(n)):
+        return False
+    return bool(np.all(lu.U.diagonal() > 0))
+
+
+#: The ``jump`` choices of :func:`solve_newton`: how a snap's end state is found.
+JUMPS: tuple[str, ...] = ("relax", "relax-definite", "arc-length")
+
+
 def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: float = 0.0,
                  q0: np.ndarray | None = None, max_iter: int = 25, tol: Tolerances = Tolerances(),
                  grow: float = 1.5, max_cuts: int = 12, stop=None, snap: bool = False,
-                 snap_after: int = 4, fast_iter: int = 4, on_increment=None, give_up: bool = False) -> Path:
+                 snap_after: int = 4, fast_iter: int = 4, on_increment=None, give_up: bool = False,
+                 jump: str = "relax") -> Path:
     """Follow the equilibrium path from ``λ0`` to ``λ_end`` with Newton's method.
 
     ``stop(z, lam) -> bool`` ends the path early (after recording that increment).
     ``snap``: once an increment has been cut ``snap_after`` times, look for the
     equilibrium at its end by descent on the potential (:func:`relax`) — the jump a
     displacement-controlled test makes past a limit point (the force drops); such
-    increments are listed in ``Path.jumps``. ``give_up``: an increment's Newton iterations stop
+    increments are listed in ``Path.jumps``. ``jump``: how that equilibrium is found —
+    ``"relax"`` (descent on the potential from the last converged state), ``"relax-definite"``
+    (the same descent with steps from positive definite matrices only, :func:`relax`'s
+    ``definite``) or ``"arc-length"`` (the path traced from the last converged state by MGDCM
+    through the snap-back to the first *stable* crossing of the increment's end,
+    :func:`kiriskin.sim.arclength.jump_by_arclength`; if that fails, ``"relax-definite"``). An arc-length search that reaches the end without λ going back
+    records a plain increment, not a jump. ``give_up``: an increment's Newton iterations stop
     as soon as they diverge or make no progress (:func:`correct`), not after ``max_iter``.
     ``fast_iter``: an increment that converged in at most this many iterations lets the next
     grow by ``grow`` (up to 4 nominal increments). Newton converges only linearly (ratio about
@@ -208,6 +275,8 @@ def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: f
     """
     if n_steps < 1:
         raise bad_value("n_steps", "n_steps >= 1", n_steps)
+    if jump not in JUMPS:
+        raise bad_value("jump", " or ".join(map(repr, JUMPS)), jump)
     q = np.zeros(problem.n_free) if q0 is None else np.asarray(q0, float).copy()
     lam = float(lam0)
     floors = _floors(problem, tol)
@@ -229,7 +298,7 @@ def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: f
             tiny = abs(dlam) <= abs(nominal) * 0.5 ** snap_after
             if snap and (cuts >= snap_after or tiny):
                 try:
-                    q_new, ev_new, its = relax(problem, q, lam + step, tol=tol, floors=floors)
+                    q_new, ev_new, its, jumped = _jump(problem, q, lam, ev, step, jump, tol, floors)
                 except SolverError as exc2:  # a shorter jump may still be found: cut again
                     cuts += 1
                     dlam = 0.5 * dlam
@@ -240,7 +309,8 @@ def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: f
                 log.info("jump at lambda=%.6g (%d iterations)", lam + step, its)
                 q, ev, lam = q_new, ev_new, lam + step
                 rec.add(lam, ev, its)
-                rec.jumps.append(len(rec.lam) - 1)
+                if jumped:
+                    rec.jumps.append(len(rec.lam) - 1)
                 cuts = 0
                 dlam = nominal
                 continue
@@ -259,3 +329,21 @@ def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: f
         if stop is not None and stop(ev.z, lam):
             break
     return rec.finish(completed=True)
+
+
+def _jump(problem: Problem, q: np.ndarray, lam: float, ev, step: float, jump: str, tol: Tolerances,
+          floors: tuple[float, float]):
+    """The equilibrium at ``lam + step`` past a snap from the converged ``(q, lam)``:
+    ``(q, evaluation, iterations, jumped)``; raises :class:`SolverError`."""
+    if jump == "arc-length":
+        from kiriskin.sim.arclength import jump_by_arclength  # arclength imports this module
+
+        try:
+            j = jump_by_arclength(problem, q, lam, ev, lam + step, lam_bar=step, tol=tol, floors=floors)
+            log.info("arc-length jump to lambda=%.6g: %d increments, %d iterations, %d unstable crossings",
+                     lam + step, j.steps, j.iterations, j.rejected)
+            return j.q, j.ev, j.iterations, j.turned
+        except SolverError as exc:
+            log.info("arc-length jump to lambda=%.6g failed (%s): descent instead", lam + step, exc)
+    q_new, ev_new, its = relax(problem, q, lam + step, tol=tol, floors=floors, definite=jump != "relax")
+    return q_new, ev_new, its, True

@@ -1,0 +1,170 @@
+"""How a displacement-controlled path finds the end of a snap: descent (``relax``, optionally from
+positive definite matrices only) or the arc-length trace through the snap-back
+(:func:`kiriskin.sim.arclength.jump_by_arclength`), against a closed-form post-snap state."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from numpy.polynomial import Polynomial
+
+from kiriskin.errors import KiriskinError
+from kiriskin.sim.arclength import jump_by_arclength
+from kiriskin.sim.bc import NodalLoad, Prescribed, Support
+from kiriskin.sim.laws import linear
+from kiriskin.sim.model import Model
+from kiriskin.sim.newton import (Tolerances, correct, lu_pivots_positive, positive_definite, relax, solve_newton,
+                                 solver_floors)
+from kiriskin.sim.problem import Problem
+
+#: Agreement of a solver's post-snap state with the closed-form root (the solver's tolerances are 1e-8).
+STATE_RTOL = 1e-6
+
+H, EA, EA_S, S0 = 0.2, 100.0, 10.0, 5.0  # arch rise, arch bars' EA, the spring's EA and length
+L0 = float(np.hypot(1.0, H))
+
+
+def _arch_with_spring():
+    """A von Mises arch (half-span 1, rise ``H``) pressed through a soft spring (length ``S0``):
+    the spring's top end is moved down by λ (displacement control). The one free dof is the apex
+    height ``y``. The spring (``EA_S / S0`` = 2, strained 3 % at most) is softer than the arch's most negative stiffness
+    (``EA H² / L0³`` = 3.8), so the equilibrium path snaps back: past the limit point the apex
+    jumps to the inverted arch."""
+    nodes = np.array([[-1.0, 0, 0], [1.0, 0, 0], [0, H, 0], [0, H + S0, 0]])
+    m = Model(nodes, np.array([[0, 2], [1, 2], [2, 3]]), np.ones(3), np.array([EA, EA, EA_S]),
+              np.zeros((0, 4), int), [], [], [], [], bar_law=linear)
+    bcs = (Support([0, 1]), Support([2, 3], "xz"), Prescribed(np.array([3]), "y", -1.0))
+    return Problem.build(m, bcs)
+
+
+def _residual_poly(lam: float) -> Polynomial:
+    """``dΠ/dy`` at the spring's top end ``Y = H + S0 - λ`` (Saint Venant–Kirchhoff bars:
+    ``W = EA L0 E² / 2``, ``E = (L² - L0²) / (2 L0²)``), a cubic in the apex height ``y``."""
+    y = Polynomial([0.0, 1.0])
+    t = (H + S0 - lam) - y  # spring length
+    return EA / L0**3 * (y**3 - H * H * y) - EA_S / (2 * S0**3) * (t * t - S0 * S0) * t
+
+
+def _stable_roots(lam: float) -> np.ndarray:
+    p = _residual_poly(lam)
+    r = p.roots()
+    r = r[np.abs(r.imag) < 1e-12].real
+    return np.sort(r[p.deriv()(r) > 0])
+
+
+def _limit_lambda() -> float:
+    """The λ of the upper limit point (``dλ/dy = 0`` on the pre-snap branch), by bisection on the
+    number of stable roots above the arch's flat position."""
+    lo, hi = 0.0, 1.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if np.any(_stable_roots(mid) > 0) else (lo, mid)
+    return lo
+
+
+def test_closed_form_has_a_snap_back_and_one_stable_state_past_it():
+    lc = _limit_lambda()
+    assert 0 < lc < 1.0
+    before, after = _stable_roots(0.99 * lc), _stable_roots(1.01 * lc)
+    assert np.any(before > 0) and len(after) == 1 and after[0] < 0  # only the inverted arch is left
+
+
+@pytest.mark.parametrize("jump", ["relax", "relax-definite", "arc-length"])
+def test_displacement_controlled_path_jumps_to_the_closed_form_inverted_arch(jump, caplog):
+    p = _arch_with_spring()
+    lc = _limit_lambda()
+    lam_end = 1.5 * lc
+    with caplog.at_level(logging.INFO, logger="kiriskin.sim.newton"):
+        path = solve_newton(p, lam_end, n_steps=10, snap=True, give_up=True, jump=jump)
+    assert path.completed and len(path.jumps) == 1
+    if jump == "arc-length":  # found by the trace, not by the descent it falls back to
+        assert "arc-length jump to" in caplog.text and "descent instead" not in caplog.text
+    apex = H + path.z[:, 3 * 2 + 1]
+    j = path.jumps[0]
+    # the jump lands on the one stable state at its λ, past the limit point, and the path stays on it
+    assert path.lam[j - 1] <= lc < path.lam[j]
+    for i in (j, path.n - 1):
+        (y_exact,) = _stable_roots(path.lam[i])
+        assert apex[i] == pytest.approx(y_exact, rel=STATE_RTOL)
+    # every increment before the jump is on the pre-snap branch (the largest stable root)
+    for i in range(j):
+        assert apex[i] == pytest.approx(_stable_roots(path.lam[i]).max(), rel=STATE_RTOL)
+    # the force on the spring's end drops at the jump
+    assert abs(path.reaction[j]) < abs(path.reaction[j - 1])
+
+
+def test_arclength_jump_traces_the_snap_back_and_accepts_only_the_stable_crossing():
+    p = _arch_with_spring()
+    lc = _limit_lambda()
+    tol = Tolerances()
+    fl = solver_floors(p, tol)
+    q0 = np.zeros(p.n_free)
+    lam0 = 0.98 * lc
+    q, ev, _ = correct(p, q0, lam0, q0, max_iter=50, tol=tol, floors=fl)
+    target = 1.05 * lc
+    j = jump_by_arclength(p, q, lam0, ev, target, lam_bar=0.02 * lc, tol=tol, floors=fl)
+    assert j.turned and j.steps > 1
+    (y_exact,) = _stable_roots(target)
+    assert H + j.ev.z[7] == pytest.approx(y_exact, rel=STATE_RTOL)
+    assert positive_definite(p, j.ev.tangent)
+    # too few increments to get round the snap-back: it says so
+    with pytest.raises(KiriskinError, match="no stable equilibrium"):
+        jump_by_arclength(p, q, lam0, ev, target, lam_bar=0.02 * lc, tol=tol, floors=fl, max_steps=2)
+
+
+def test_arclength_jump_without_a_snap_is_a_plain_increment():
+    """Below the limit point the trace crosses the target without λ going back: the path's next
+    state, not a jump (``turned`` False), equal to Newton's."""
+    p = _arch_with_spring()
+    lc = _limit_lambda()
+    tol = Tolerances()
+    fl = solver_floors(p, tol)
+    q0 = np.zeros(p.n_free)
+    ev = p.evaluate(q0, 0.0)
+    j = jump_by_arclength(p, q0, 0.0, ev, 0.5 * lc, lam_bar=0.1 * lc, tol=tol, floors=fl)
+    assert not j.turned
+    assert H + j.ev.z[7] == pytest.approx(_stable_roots(0.5 * lc).max(), rel=STATE_RTOL)
+
+
+def test_definite_descent_on_the_load_controlled_von_mises_truss():
+    """Load control past the limit load (no spring): ``relax(definite=True)`` lands on the inverted
+    arch ``y (h² - y²) = P L0³ / EA`` as the plain descent does."""
+    nodes = np.array([[-1.0, 0, 0], [1.0, 0, 0], [0, H, 0]])
+    m = Model(nodes, np.array([[0, 2], [1, 2]]), np.ones(2), EA, np.zeros((0, 4), int), [], [], [], [],
+              bar_law=linear)
+    p = Problem.build(m, (Support([0, 1]), Support([2], "xz"), NodalLoad([2], "y", -1.0)))
+    P = 1.5 * 2 * EA * H**3 / (3 * np.sqrt(3) * L0**3)
+    roots = np.roots([-1.0, 0.0, H * H, -P * L0**3 / EA])
+    y_exact = min(r.real for r in roots if abs(r.imag) < 1e-12)
+    tol = Tolerances()
+    q, ev, its = relax(p, np.zeros(p.n_free), P, tol=tol, floors=solver_floors(p, tol), definite=True)
+    assert H + ev.z[7] == pytest.approx(y_exact, rel=STATE_RTOL) and its > 1
+
+
+def test_positive_definite_agrees_with_the_eigenvalues():
+    """The Cholesky / LDLᵀ-inertia test against ``eigvalsh`` on matrices of known inertia."""
+    rng = np.random.default_rng(3)
+    n = 30
+    Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    perm = rng.permutation(n)
+    for lam_min in (1e-3, 0.5, -1e-3, -2.0):
+        eig = np.r_[lam_min, rng.uniform(0.5, 2.0, n - 1)]
+        K = sp.csc_matrix(Q @ np.diag(eig) @ Q.T)
+        assert lu_pivots_positive(K, perm) == (np.linalg.eigvalsh(K.toarray()).min() > 0)
+    # on a problem: the arch's tangent is positive definite at rest, not at the flat position
+    p = _arch_with_spring()
+    ev0 = p.evaluate(np.zeros(p.n_free), 0.0)
+    assert positive_definite(p, ev0.tangent)
+    q_flat = np.array([-H])  # apex at y = 0 (spring stretched to hold it there is irrelevant: K_arch < 0)
+    K_flat = p.evaluate(q_flat, 0.0).tangent
+    assert positive_definite(p, K_flat) == (float(K_flat.toarray()[0, 0]) > 0)
+    assert float(K_flat.toarray()[0, 0]) < 0
+
+
+def test_solve_newton_rejects_an_unknown_jump():
+    p = _arch_with_spring()
+    with pytest.raises(KiriskinError, match="jump"):
+        solve_newton(p, 0.1, jump="dynamic")
