@@ -237,8 +237,15 @@ def report_specimen(design: str = "SN") -> None:
     print(f"  specimen / rigid time: x{times['specimen'] / times['rigid']:.2f}")
 
 
-def thin_tube_run(displacement: float, *, give_up: bool, n_increments: int = 80) -> dict:
-    """The 5 × 4 SN tube without panels to ``displacement`` (mm): time, counts and jaggedness."""
+#: The thin tube's steppings compared: label → (``jump``, ``snap_after``) of
+#: :func:`~kiriskin.sim.newton.solve_newton` (both with ``give_up``). "previous" is ``run_tube``'s default.
+THIN_STEPPINGS = {"previous (relax)": ("relax", 4), "definite, 2 cuts": ("relax-definite", 2)}
+
+
+def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: int = 80, design: str = "SN",
+                  jump: str = "relax", snap_after: int = 4) -> dict:
+    """The 5 × 4 tube without panels to ``displacement`` (mm): time, counts and jaggedness.
+    ``jump``, ``snap_after``: the stepping (:func:`~kiriskin.sim.newton.solve_newton`)."""
     from kiriskin.sim import analysis
     from kiriskin.sim.calibration import PETG_NO_PANELS
     from kiriskin.sim.jaggedness import force_drops
@@ -259,30 +266,49 @@ def thin_tube_run(displacement: float, *, give_up: bool, n_increments: int = 80)
     analysis.solve_newton = lambda *a, **k: orig(*a, **{**k, "give_up": give_up})
     try:
         t = time.perf_counter()
-        r = run_tube(catalogue.get("SN"), n_axial=5, n_circ=4, preset=PETG_NO_PANELS, displacement=displacement,
-                     n_increments=max(1, round(n_increments * min(displacement, 20.0) / 20.0)))
+        r = run_tube(catalogue.get(design), n_axial=5, n_circ=4, preset=PETG_NO_PANELS, displacement=displacement,
+                     n_increments=max(1, round(n_increments * min(displacement, 20.0) / 20.0)), jump=jump,
+                     snap_after=snap_after)
         dt = time.perf_counter() - t
     finally:
         Problem.evaluate, Problem.factorize = ev0, fa0
         analysis.solve_newton = orig
     o = r.obs
     return dict(time=dt, reached=float(o.displacement[-1]), completed=r.path.completed, message=r.path.message,
-                increments=r.path.n - 1, jumps=len(o.jumps), drops=force_drops(o.displacement, o.force), **counts)
+                increments=r.path.n - 1, jumps=len(o.jumps), drops=force_drops(o.displacement, o.force),
+                major=force_drops(o.displacement, o.force, threshold=0.2),
+                force={mm: float(np.interp(mm, o.displacement, o.force)) for mm in (0.5, 1, 2, 5, 10, 20)
+                       if mm <= o.displacement[-1]}, **counts)
 
 
-def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False) -> None:
-    print(f"5 x 4 SN tube without panels (petg-no-panels), load average "
+def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full_mm: float = 20.0,
+                     designs: tuple[str, ...] = ("SN",)) -> None:
+    """Per design: the new stepping (``definite, 2 cuts``) to ``full_mm`` and, unless
+    ``skip_baseline``, both steppings to ``baseline_mm`` in the same run, with the ratio of their
+    time per mm."""
+    print(f"5 x 4 tubes without panels (petg-no-panels), load average "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
-    runs = [("present (give_up)", 20.0, True)]
-    if not skip_baseline:
-        runs += [("present (give_up)", baseline_mm, True), ("previous (max_iter)", baseline_mm, False)]
-    for label, mm, gu in runs:
-        r = thin_tube_run(mm, give_up=gu)
-        j = r["drops"]
-        print(f"  {label:20s} to {mm:g} mm: reached {r['reached']:.3f} mm ({'completed' if r['completed'] else r['message']}), "
-              f"{r['time']:.1f} s ({r['time'] / max(r['reached'], 1e-9):.1f} s/mm; target to 20 mm < 300 s), "
-              f"{r['increments']} increments, {r['jumps']} jumps, {r['evaluate']} evaluations, "
-              f"{r['factorize']} factorisations; {j.count} drops > {j.threshold:.0%} ({j.per_mm:.2f} per mm)")
+    new, old = "definite, 2 cuts", "previous (relax)"
+    for design in designs:
+        runs = [(new, full_mm)]
+        if not skip_baseline:
+            runs += [(new, baseline_mm), (old, baseline_mm)]
+        per_mm = {}
+        for label, mm in runs:
+            jump, after = THIN_STEPPINGS[label]
+            r = thin_tube_run(mm, design=design, jump=jump, snap_after=after)
+            j, big = r["drops"], r["major"]
+            if mm == baseline_mm:
+                per_mm[label] = r["time"] / max(r["reached"], 1e-9)
+            target = "; target to 20 mm < 300 s" if mm >= 20 else ""
+            print(f"  {design} {label:18s} to {mm:g} mm: reached {r['reached']:.3f} mm "
+                  f"({'completed' if r['completed'] else r['message']}), {r['time']:.1f} s "
+                  f"({r['time'] / max(r['reached'], 1e-9):.1f} s/mm{target}), {r['increments']} increments, "
+                  f"{r['jumps']} jumps, {r['evaluate']} evaluations, {r['factorize']} factorisations; "
+                  f"{j.count} drops > {j.threshold:.0%} ({j.per_mm:.2f} per mm), {big.count} > {big.threshold:.0%}; "
+                  f"force " + ", ".join(f"{v:.3g} N at {k:g} mm" for k, v in r["force"].items()))
+        if len(per_mm) == 2:
+            print(f"  {design} time per mm to {baseline_mm:g} mm, previous / new: x{per_mm[old] / per_mm[new]:.2f}")
     print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
@@ -298,9 +324,13 @@ def main(argv=None) -> None:
                     help="thin tube: leave out the previous stepping (it takes ~40 min to 20 mm)")
     ap.add_argument("--baseline-mm", type=float, default=2.0,
                     help="thin tube: displacement (mm) to which both steppings are compared (default 2)")
+    ap.add_argument("--full-mm", type=float, default=20.0,
+                    help="thin tube: displacement (mm) of the new stepping's run (default 20)")
+    ap.add_argument("--thin-designs", default="SN", help="thin tube: designs, comma-separated (default SN)")
     args = ap.parse_args(argv)
+    thin = dict(full_mm=args.full_mm, designs=tuple(args.thin_designs.split(",")))
     if args.thin_only:
-        report_thin_tube(args.baseline_mm, args.skip_baseline)
+        report_thin_tube(args.baseline_mm, args.skip_baseline, **thin)
         return
     if args.reps < 1:
         ap.error(f"--reps must be >= 1, got {args.reps}")
@@ -340,7 +370,7 @@ def main(argv=None) -> None:
     report_specimen()
     report_sheets(reps=args.reps)
     report_fold(args.fold, reps=min(args.reps, 3))
-    report_thin_tube(args.baseline_mm, args.skip_baseline)
+    report_thin_tube(args.baseline_mm, args.skip_baseline, **thin)
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ import scipy.sparse.linalg as spla
 from kiriskin.errors import bad_value
 from kiriskin.sim.ordering import SparseCholesky
 from kiriskin.sim.path import Path, PathRecorder
-from kiriskin.sim.problem import Problem, SolverError
+from kiriskin.sim.problem import Problem, SolverError, _cholesky_pattern, _on_pattern
 from kiriskin.tolerances import SOLVER_DISP_RTOL, SOLVER_FORCE_FLOOR, SOLVER_FORCE_RTOL, SOLVER_LENGTH_FLOOR
 
 log = logging.getLogger(__name__)
@@ -215,12 +215,20 @@ def positive_definite(problem: Problem, K: sp.spmatrix) -> bool:
 
 
 def definite_factor(problem: Problem, K: sp.spmatrix):
-    """The problem's factor of ``K`` (:meth:`Problem.factorize`) if ``K`` is positive definite, else
-    ``None`` (the test of :func:`positive_definite`); raises :class:`SolverError` if ``K`` is singular."""
+    """The problem's factor of ``K`` if ``K`` is positive definite, else ``None`` (the test of
+    :func:`positive_definite`). A ``K`` on the problem's pattern, once its order is known, is given to
+    CHOLMOD alone (a refused one costs no LU); anything else, or everything without ``cvxopt``, is
+    factored by :meth:`Problem.factorize` and, if that is an LU, checked by its pivots
+    (:func:`lu_pivots_positive`). Raises :class:`SolverError` if the LU finds ``K`` singular."""
+    o = problem._order
+    if "perm" in o and _on_pattern(K, problem.reduced):
+        chol = _cholesky_pattern(o)
+        if chol is not None:  # CHOLMOD decides alone: a refused K costs no LU
+            return chol.factor(K.data[o["gather"]], o["perm"])
     f = problem.factorize(K)
     if isinstance(f, SparseCholesky):
         return f
-    perm = problem._order.get("perm")
+    perm = o.get("perm")
     return f if lu_pivots_positive(K, np.arange(K.shape[0]) if perm is None else perm) else None
 
 
