@@ -21,12 +21,14 @@
   tape bands, perforated creases) to 2 cm against the rigid model in the same run: times, their
   ratio, force and mean substrate stress at 2 cm (``--specimen-only``: just this).
 * the paper's 5 × 4 SN tube *without* panels (``PETG_NO_PANELS``: plate mesh, circular section,
-  jumps past limit points) to 20 mm (target < 5 min) by the present stepping, against the previous
-  one (Newton iterations of a failing increment run to ``max_iter``: ``give_up=False``) in the same
-  run — to ``--baseline-mm`` (default 2 mm) only, as the previous stepping takes about 40 minutes to
-  20 mm: both are compared per mm over that first part, and ``--skip-baseline`` leaves it out. Each
-  prints its time, increments, jumps, evaluations and factorisations (machine-independent) and the
-  jaggedness (:func:`kiriskin.sim.jaggedness.force_drops`). ``--thin-only`` runs only this.
+  jumps past limit points) to 20 mm (``--full-mm``; target < 5 min) by the new stepping (a jump after
+  2 cuts, found by the descent from positive definite matrices: ``jump="relax-definite"``,
+  ``snap_after=2``), and both it and the previous one (``run_tube``'s default: ``relax`` after 4
+  cuts) to ``--baseline-mm`` (default 2 mm) in the same run, with the ratio of their time per mm
+  (``--skip-baseline`` leaves the comparison out; ``--thin-designs SN,SP`` for more designs). Each
+  prints its time, increments, jumps, evaluations and factorisations by kind (machine-independent),
+  the drops above 2 % and 20 % (:func:`kiriskin.sim.jaggedness.force_drops`) and the force at a few
+  displacements. ``--thin-only`` runs only this.
 
 ``--sheets-only`` prints only that table, ``--fold-only`` only the fold; ``--reps N`` sets the
 repetitions (median shown).
@@ -250,19 +252,23 @@ def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: in
     from kiriskin.sim.calibration import PETG_NO_PANELS
     from kiriskin.sim.jaggedness import force_drops
 
-    counts = {"evaluate": 0, "factorize": 0}
-    ev0, fa0 = Problem.evaluate, Problem.factorize
+    from kiriskin.sim import newton
+    from kiriskin.sim.ordering import CholeskyPattern
 
-    def ev(self, *a, **k):
-        counts["evaluate"] += 1
-        return ev0(self, *a, **k)
+    # evaluations; factorisations by kind: Cholesky attempts (refused ones too), LU (SuperLU in the
+    # problem's order), unpivoted LU of the inertia test (newton.lu_pivots_positive)
+    counts = {"evaluate": 0, "cholesky": 0, "lu": 0, "inertia": 0}
+    ev0, ch0, lu0, in0 = Problem.evaluate, CholeskyPattern.factor, SymmetricLU.__init__, newton.lu_pivots_positive
 
-    def fa(self, *a, **k):
-        counts["factorize"] += 1
-        return fa0(self, *a, **k)
+    def counted(key, f):
+        def g(*a, **k):
+            counts[key] += 1
+            return f(*a, **k)
+        return g
 
     orig = analysis.solve_newton
-    Problem.evaluate, Problem.factorize = ev, fa
+    Problem.evaluate, CholeskyPattern.factor = counted("evaluate", ev0), counted("cholesky", ch0)
+    SymmetricLU.__init__, newton.lu_pivots_positive = counted("lu", lu0), counted("inertia", in0)
     analysis.solve_newton = lambda *a, **k: orig(*a, **{**k, "give_up": give_up})
     try:
         t = time.perf_counter()
@@ -271,7 +277,7 @@ def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: in
                      snap_after=snap_after)
         dt = time.perf_counter() - t
     finally:
-        Problem.evaluate, Problem.factorize = ev0, fa0
+        Problem.evaluate, CholeskyPattern.factor, SymmetricLU.__init__, newton.lu_pivots_positive = ev0, ch0, lu0, in0
         analysis.solve_newton = orig
     o = r.obs
     return dict(time=dt, reached=float(o.displacement[-1]), completed=r.path.completed, message=r.path.message,
@@ -304,7 +310,8 @@ def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full
             print(f"  {design} {label:18s} to {mm:g} mm: reached {r['reached']:.3f} mm "
                   f"({'completed' if r['completed'] else r['message']}), {r['time']:.1f} s "
                   f"({r['time'] / max(r['reached'], 1e-9):.1f} s/mm{target}), {r['increments']} increments, "
-                  f"{r['jumps']} jumps, {r['evaluate']} evaluations, {r['factorize']} factorisations; "
+                  f"{r['jumps']} jumps, {r['evaluate']} evaluations, factorisations {r['cholesky']} Cholesky "
+                  f"(refused ones too) + {r['lu']} LU + {r['inertia']} inertia LU; "
                   f"{j.count} drops > {j.threshold:.0%} ({j.per_mm:.2f} per mm), {big.count} > {big.threshold:.0%}; "
                   f"force " + ", ".join(f"{v:.3g} N at {k:g} mm" for k, v in r["force"].items()))
         if len(per_mm) == 2:
