@@ -8,6 +8,11 @@ against the previous increment's (a limit point was passed); later iterations ta
 More than ``max_iter`` iterations halves ``λ̄`` and retries the increment; fewer than
 ``fast_iter`` grows it by ``grow``. Unlike MERLIN2 it converges on the residual **and**
 the correction (:func:`~kiriskin.sim.newton.converged_step`), and adds no ``1e-8 I`` to the tangent.
+
+:func:`jump_by_arclength` uses it inside a displacement-controlled Newton path
+(:func:`~kiriskin.sim.newton.solve_newton`'s ``jump="arc-length"``): from the last converged
+state before a snap it traces the path through the snap-back to the first *stable* equilibrium at
+the increment's end.
 """
 
 from __future__ import annotations
@@ -115,7 +120,6 @@ def _increment(problem, q, lam, ev, bar, sign, prev_pred, gsp0, max_iter, tol, f
         q1, lam1 = q1 + dq, lam1 + dl
         prev, dq_norm = dq_norm, float(np.linalg.norm(dq))
     raise SolverError(f"MGDCM did not converge in {max_iter} iterations near lambda={lam1:.6g}")
-
 
 
 #: :func:`jump_by_arclength`: arc-length increments traced before the search gives up.

@@ -10,7 +10,10 @@ has stopped shrinking below ``1e-4 |Δq|`` (:func:`converged_step`). A failed in
 cut in half; an increment that converges in few iterations lets the next one grow by
 ``grow``. With ``snap=True`` an increment that cannot be followed (a limit point under load
 control, a snap under displacement control) is reached by descent on the potential
-(:func:`relax`) instead, and the path records it as a jump.
+(:func:`relax`) instead, and the path records it as a jump; ``jump`` chooses how that state is
+found (the descent, the descent from positive definite matrices only, or the arc-length trace
+through the snap-back, :func:`kiriskin.sim.arclength.jump_by_arclength`; ``docs/simulator.md``
+compares them on the thin tube).
 """
 
 from __future__ import annotations
@@ -138,9 +141,9 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
     ``RELAX_MAX_MOVE`` median bar lengths in one step. A snap of a large thin skin can take
     600 steps (the 4 × 5 tube without panels near 11 mm), hence the default ``max_iter``.
     ``definite``: take a step only from a positive definite ``K + μ D`` (:func:`definite_factor`;
-    otherwise ``μ`` grows by 5 with no trial evaluation), so every step is a descent direction
-    and no evaluation is spent on a step from an indefinite matrix, which the potential would
-    mostly reject (the 5 × 4 thin tube's first jump: 210 evaluations instead of 254).
+    otherwise ``μ`` grows by 5 with no trial evaluation), so every step is a descent direction;
+    a refused matrix costs neither an evaluation nor, with ``cvxopt``, an LU (an indefinite
+    ``K + μ D`` is otherwise factored by SuperLU, and the potential mostly rejects its step).
     Returns ``(q, evaluation, iterations)`` or raises.
     """
     ffloor, lfloor = floors
@@ -170,7 +173,7 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
             f = None
         if f is None:
             mu *= 5.0
-            if mu > 1e12:
+            if definite and mu > 1e12:  # no damping makes it positive definite
                 break
             continue
         dq = f.solve(ev.residual)
@@ -202,11 +205,11 @@ def positive_definite(problem: Problem, K: sp.spmatrix) -> bool:
     """Whether the reduced tangent ``K`` of ``problem`` is positive definite: the equilibrium is a
     strict local minimum of the potential (stable under the prescribed displacements).
 
-    With ``cvxopt`` the problem's factorisation is a Cholesky when ``K`` is positive definite with
-    no pivot ``L_jj² < CHOLESKY_MIN_PIVOT · K_jj`` (:mod:`kiriskin.sim.ordering`): stable. Any
-    other factor (no ``cvxopt``, the problem's first factorisation, or a ``K`` the Cholesky refused)
-    is checked by the inertia of an ``LDLᵀ`` in the problem's order: an LU of ``K[p][:, p]`` with
-    no pivoting (:func:`lu_pivots_positive`).
+    With ``cvxopt``, a ``K`` on the problem's pattern is stable iff CHOLMOD factors it with no
+    pivot ``L_jj² < CHOLESKY_MIN_PIVOT · K_jj`` (:mod:`kiriskin.sim.ordering`; a tangent that close
+    to singular counts as not stable). Otherwise the inertia of an ``LDLᵀ`` in the problem's order
+    decides: an LU of ``K[p][:, p]`` with no pivoting (:func:`lu_pivots_positive`). See
+    :func:`definite_factor`.
     """
     try:
         return definite_factor(problem, K) is not None
@@ -270,8 +273,9 @@ def solve_newton(problem: Problem, lam_end: float, *, n_steps: int = 20, lam0: f
     (the same descent with steps from positive definite matrices only, :func:`relax`'s
     ``definite``) or ``"arc-length"`` (the path traced from the last converged state by MGDCM
     through the snap-back to the first *stable* crossing of the increment's end,
-    :func:`kiriskin.sim.arclength.jump_by_arclength`; if that fails, ``"relax-definite"``). An arc-length search that reaches the end without λ going back
-    records a plain increment, not a jump. ``give_up``: an increment's Newton iterations stop
+    :func:`kiriskin.sim.arclength.jump_by_arclength`; if that fails, ``"relax-definite"``). An
+    arc-length search that reaches the end without λ going back records a plain increment, not a
+    jump. ``give_up``: an increment's Newton iterations stop
     as soon as they diverge or make no progress (:func:`correct`), not after ``max_iter``.
     ``fast_iter``: an increment that converged in at most this many iterations lets the next
     grow by ``grow`` (up to 4 nominal increments). Newton converges only linearly (ratio about
