@@ -296,15 +296,15 @@ def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
     new, old = "definite, 2 cuts", "previous (relax)"
     for design in designs:
-        runs = [(new, full_mm)]
-        if not skip_baseline:
-            runs += [(new, baseline_mm), (old, baseline_mm)]
+        # the comparison first: it prints even if the long run is interrupted
+        runs = [] if skip_baseline else [(new, baseline_mm), (old, baseline_mm)]
+        runs.append((new, full_mm))
         per_mm = {}
-        for label, mm in runs:
+        for k, (label, mm) in enumerate(runs):
             jump, after = THIN_STEPPINGS[label]
             r = thin_tube_run(mm, design=design, jump=jump, snap_after=after)
             j, big = r["drops"], r["major"]
-            if mm == baseline_mm:
+            if k < len(runs) - 1:
                 per_mm[label] = r["time"] / max(r["reached"], 1e-9)
             target = "; target to 20 mm < 300 s" if mm >= 20 else ""
             print(f"  {design} {label:18s} to {mm:g} mm: reached {r['reached']:.3f} mm "
@@ -314,8 +314,9 @@ def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full
                   f"(refused ones too) + {r['lu']} LU + {r['inertia']} inertia LU; "
                   f"{j.count} drops > {j.threshold:.0%} ({j.per_mm:.2f} per mm), {big.count} > {big.threshold:.0%}; "
                   f"force " + ", ".join(f"{v:.3g} N at {k:g} mm" for k, v in r["force"].items()))
-        if len(per_mm) == 2:
-            print(f"  {design} time per mm to {baseline_mm:g} mm, previous / new: x{per_mm[old] / per_mm[new]:.2f}")
+            if len(per_mm) == 2 and k == 1:
+                print(f"  {design} time per mm to {baseline_mm:g} mm, previous / new: "
+                      f"x{per_mm[old] / per_mm[new]:.2f}")
     print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
