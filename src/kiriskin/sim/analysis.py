@@ -284,6 +284,10 @@ def run_tube(design: Design, *, n_axial: int = 5, n_circ: int = 4, preset: Prese
     ``None``: the preset's, e.g. :data:`~kiriskin.sim.calibration.PETG_SPECIMEN`'s defaults).
     ``on_increment``: as in :func:`run_cell`. ``field``: a seeded Gaussian random
     imperfection of the skin (:class:`~kiriskin.sim.imperfection.RandomField`).
+    ``jump``, ``snap_after`` (Newton with ``snap`` only): how the end of a jump is found and after
+    how many cuts (:func:`~kiriskin.sim.newton.solve_newton`; ``None``: :data:`TUBE_JUMP` and 4).
+    ``jump="relax-definite", snap_after=2`` is the thin tube's faster stepping (1.3 times per mm on
+    the 5 × 4 tube without panels, ``docs/simulator.md``).
     """
     if control not in ("displacement", "arc-length"):
         raise bad_value("control", "'displacement' or 'arc-length'", control)
