@@ -252,11 +252,11 @@ def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: in
     from kiriskin.sim.calibration import PETG_NO_PANELS
     from kiriskin.sim.jaggedness import force_drops
 
-    from kiriskin.sim import newton
+    from kiriskin.sim import equilibrium as newton  # where lu_pivots_positive is looked up
     from kiriskin.sim.ordering import CholeskyPattern
 
     # evaluations; factorisations by kind: Cholesky attempts (refused ones too), LU (SuperLU in the
-    # problem's order), unpivoted LU of the inertia test (newton.lu_pivots_positive)
+    # problem's order), unpivoted LU of the inertia test (equilibrium.lu_pivots_positive)
     counts = {"evaluate": 0, "cholesky": 0, "lu": 0, "inertia": 0}
     ev0, ch0, lu0, in0 = Problem.evaluate, CholeskyPattern.factor, SymmetricLU.__init__, newton.lu_pivots_positive
 

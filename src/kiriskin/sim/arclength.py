@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from kiriskin.errors import bad_value
-from kiriskin.sim.newton import (DIVERGED, NO_PROGRESS_ITER, Tolerances, converged_step, correct,
-                                 positive_definite, solver_floors as _floors)
+from kiriskin.sim.equilibrium import (DIVERGED, NO_PROGRESS_ITER, Tolerances, converged_step, correct,
+                                      positive_definite, solver_floors as _floors)
 from kiriskin.sim.path import Path, PathRecorder
 from kiriskin.sim.problem import Problem, SolverError
 
