@@ -41,6 +41,8 @@ def main(argv=None) -> int:
     p.add_argument("--timeout", type=float, default=None, help="seconds before a ccx run is stopped")
     p.add_argument("--threads", type=int, default=1, help="ccx threads (OMP_NUM_THREADS, CCX_NPROC_*)")
     p.add_argument("--keep", default=None, metavar="DIR", help="keep the deck and ccx's .sta/.cvg/.dat in DIR")
+    p.add_argument("--grow-iterations", type=int, default=None,
+                   help="tubes: ccx grows an increment after two of at most this many iterations (its I_G, default 4)")
     a = p.parse_args(argv)
     d = catalogue.get(a.design)
     opts = dict(mesh_size=a.mesh, crease_width=a.crease, ideal_folds=a.ideal_folds, threads=a.threads,
@@ -50,7 +52,7 @@ def main(argv=None) -> int:
     if a.tube:
         n, m = a.tube
         shell = run_layout(d, "tube", n, m, displacement=a.displacement, n_increments=a.increments,
-                           procedure="static", timeout=a.timeout, **opts)
+                           procedure="static", timeout=a.timeout, grow_iterations=a.grow_iterations, **opts)
     else:
         shell = fe_cell(d, n_increments=a.increments, procedure="static", timeout=a.timeout, **opts)
     t_fe = time.perf_counter() - t0

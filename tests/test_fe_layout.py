@@ -130,6 +130,37 @@ def test_ideal_fold_tube_runs_and_its_cap_force_does_the_work_of_its_energy(ccx,
     assert len(eq.nodes) and not np.isin(eq.nodes[:, 0], caps).any()  # no cap node is a dependent
 
 
+def test_grow_iterations_is_cards_of_ccx_time_incrementation():
+    from kiriskin.fe.layout_run import layout_deck
+
+    lay = build_layout(catalogue.get("SN"), "tube", 1, 2, **COARSE)
+    plain = layout_deck(lay, 1.0, n_increments=4).splitlines()
+    grown = layout_deck(lay, 1.0, n_increments=4, grow_iterations=6).splitlines()
+    i = grown.index("*STATIC")
+    assert grown[i + 1] == plain[i + 1] == "0.0625, 1.0, 2.5e-05, 0.25"
+    assert grown[i + 2:i + 4] == ["*CONTROLS, PARAMETERS=TIME INCREMENTATION", "4, 8, 9, 16, 10, 6"]
+    assert grown[:i + 2] + grown[i + 4:] == plain and "*CONTROLS" not in "\n".join(plain)
+    for bad in (0, 17, 2.5):
+        with pytest.raises(KiriskinError, match="grow_iterations"):
+            layout_deck(lay, 1.0, grow_iterations=bad)
+
+
+@pytest.mark.slow
+def test_grow_iterations_lets_ccx_grow_its_increments(ccx, tmp_path):
+    """ccx honours the card: with I_G = 1 (never grow) every increment is the first one's size; with
+    16 (always) each, from the third, grows by 1.5 on the one before, so fewer are needed; both end at the
+    same force."""
+    runs = {g: run_layout(catalogue.get("SN"), "tube", 1, 2, displacement=0.5, n_increments=1, procedure="static",
+                          grow_iterations=g, folder=tmp_path / str(g), **COARSE).obs for g in (1, 16)}
+    fixed = np.diff(np.r_[0.0, runs[1].displacement])
+    np.testing.assert_allclose(fixed, fixed[0], rtol=1e-6)
+    steps = np.diff(np.r_[0.0, runs[16].displacement])
+    # after two increments that took at most I_G iterations, the next is 1.5 times the last
+    assert steps[2] == pytest.approx(1.5 * steps[1], rel=1e-6) and steps[3] == pytest.approx(1.5 * steps[2], rel=1e-6)
+    assert len(steps) < len(runs[1].displacement)
+    assert runs[16].force[-1] == pytest.approx(runs[1].force[-1], rel=1e-3)
+
+
 def test_tube_rigid_translation_strains_nothing(ccx, tmp_path):
     r = run_layout(catalogue.get("SN"), "tube", 1, 2, displacement=0.5, u_left=0.5, nlgeom=False, folder=tmp_path,
                    **COARSE)

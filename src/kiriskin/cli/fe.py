@@ -33,6 +33,9 @@ def register(sub) -> None:
     p.add_argument("--procedure", choices=("auto", "static", "dynamic"), default="auto",
                    help="*STATIC, *DYNAMIC (implicit, damped) or static with the dynamic fallback (default)")
     p.add_argument("--threads", type=int, default=1, help="ccx threads (default 1)")
+    p.add_argument("--grow-iterations", type=int, default=None,
+                   help="--sheet/--tube, *STATIC: ccx grows an increment after two of at most this many iterations "
+                        "(its I_G, default 4; 6 took the 5 x 4 tube 2.5 times as far in 30 min, docs/fe.md)")
     p.add_argument("--csv", default=None, help="write one row per increment here (kiriskin simulate's columns)")
     p.add_argument("--vtk", default=None, help="folder for a VTU series (.vtu + .pvd) for ParaView")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of the text line")
@@ -105,7 +108,8 @@ def _run_layout(d, args, shell):
     n, m = args.sheet if args.sheet else args.tube_cells
     return run_layout(d, "sheet" if args.sheet else "tube", n, m, displacement=args.displacement,
                       eps_end=args.strain, n_increments=args.increments, procedure=args.procedure, folder=args.keep,
-                      threads=args.threads, imperfection=args.imperfection, planar=args.planar, **shell)
+                      threads=args.threads, imperfection=args.imperfection, planar=args.planar,
+                      grow_iterations=args.grow_iterations, **shell)
 
 
 def _suffixed(path: str, suffix: str):

@@ -96,13 +96,27 @@ def grip_cards(lay: FELayout) -> tuple[list[str], np.ndarray, list[str]]:
     return rows, right, ["RIGHT_PIVOTS", "LEFT_PIVOTS"]
 
 
+def _check_grow(grow_iterations) -> None:
+    ok = grow_iterations is None or (isinstance(grow_iterations, int) and not isinstance(grow_iterations, bool)
+                                     and 1 <= grow_iterations <= 16)
+    if not ok:
+        raise bad_value("grow_iterations", "an integer 1..16 (ccx's I_G; at most its I_C = 16) or None",
+                        grow_iterations)
+
+
 def layout_deck(lay: FELayout, u_end: float, *, procedure: str = "static", n_increments: int = 20,
-                u_left: float | None = None, nlgeom: bool = True, planar: bool = False) -> str:
+                u_left: float | None = None, nlgeom: bool = True, planar: bool = False,
+                grow_iterations: int | None = None) -> str:
     """The deck pulling the right grip by ``u_end`` (mm) along x; ``u_left`` also moves the left grip
     (a rigid translation when equal to ``u_end``: the check that the model has no spurious strain).
     ``nlgeom=False``: a linear step (one increment); ``planar`` (sheets): the skin panels'
-    stiffened regions held at z = 0. The step prints the grips' total reactions, the ``GRIP``
-    and ``OBS`` displacements and the total strain energy (``ELSE`` of ``EALL``)."""
+    stiffened regions held at z = 0. ``grow_iterations`` (static only): ccx grows the increment
+    (by 1.5, up to ``1/n_increments`` of the step) after two increments of at most this many
+    iterations — ccx's ``I_G`` of ``*CONTROLS, PARAMETERS=TIME INCREMENTATION``, 4 by default
+    (``None``: ccx's default; the other parameters keep ccx's defaults 4, 8, 9, 16, 10). The step
+    prints the grips' total reactions, the ``GRIP`` and ``OBS`` displacements and the total strain
+    energy (``ELSE`` of ``EALL``)."""
+    _check_grow(grow_iterations)
     cards = D.model_cards(lay.model)
     fixed, pulled, (pset, hset) = grip_cards(lay)
     if u_left is not None:  # replace the held x of the left grip by a prescribed one
@@ -122,6 +136,8 @@ def layout_deck(lay: FELayout, u_end: float, *, procedure: str = "static", n_inc
     elif procedure == "static":
         cards += [f"*STEP, NLGEOM, INC={100 * n_increments}", "*STATIC",
                   f"{D.num(dt / 4)}, 1.0, {D.num(dt * 1e-4)}, {D.num(dt)}"]
+        if grow_iterations is not None:
+            cards += ["*CONTROLS, PARAMETERS=TIME INCREMENTATION", f"4, 8, 9, 16, 10, {grow_iterations}"]
     else:
         cards += [f"*STEP, NLGEOM, INC={400 * n_increments}", f"*DYNAMIC, ALPHA={D.num(DYNAMIC_ALPHA)}",
                   f"{D.num(dt)}, 1.0, {D.num(dt * 1e-4)}, {D.num(dt)}"]
@@ -223,13 +239,14 @@ def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displace
                procedure: Literal["static", "dynamic", "auto"] = "auto", folder: str | Path | None = None,
                threads: int = 1, progress: bool | None = None, u_left: float | None = None,
                nlgeom: bool = True, planar: bool = False, timeout: float | None = None, reuse: bool = False,
-               **layout_options) -> LayoutResult:
+               grow_iterations: int | None = None, **layout_options) -> LayoutResult:
     """Pull a sheet or tube shell model of ``design`` between its grips (see the module docstring).
 
     ``displacement`` (mm) of the right grip; or ``eps_end`` (its fraction of the grips' flat
     distance); default: the closed-form εx at 0.95 θ* (tubes: 20 mm, the bar-and-hinge tube's).
-    ``u_left`` moves the left grip too (a rigid translation check); ``nlgeom``, ``planar``: see
-    :func:`layout_deck`; ``timeout`` (s) stops a ccx run (what converged is kept). ``reuse``: when
+    ``u_left`` moves the left grip too (a rigid translation check); ``nlgeom``, ``planar``,
+    ``grow_iterations`` (let ccx grow its increments: the 5 × 4 tube went 2.5 times as far in
+    30 min with 6, ``docs/fe.md``): see :func:`layout_deck`; ``timeout`` (s) stops a ccx run (what converged is kept). ``reuse``: when
     ``folder`` already holds a completed run of the very same deck (identical ``.inp`` text, its
     ``.dat`` and ``.frd``, a log without failure), read it instead of running ccx again. ``layout_options`` go to
     :func:`kiriskin.fe.layout.build_layout`.
@@ -240,6 +257,7 @@ def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displace
         raise bad_value("procedure", "one of 'static', 'dynamic', 'auto'", procedure)
     if not (isinstance(n_increments, int) and n_increments >= 1):
         raise bad_value("n_increments", "an integer >= 1", n_increments)
+    _check_grow(grow_iterations)
     lay = build_layout(design, layout, n, m, **layout_options)
     if displacement is None:
         if eps_end is None and layout == "tube":
@@ -265,7 +283,7 @@ def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displace
         for proc in procs:
             job = f"{layout}_{proc}"
             deck = layout_deck(lay, displacement, procedure=proc, n_increments=n_increments, u_left=u_left,
-                               nlgeom=nlgeom, planar=planar)
+                               nlgeom=nlgeom, planar=planar, grow_iterations=grow_iterations)
             if reuse and _same_run(folder, job, deck):
                 log.info("reusing the ccx results of %s in %s", job, folder)
                 failed = None
