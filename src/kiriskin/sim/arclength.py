@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from kiriskin.errors import bad_value
-from kiriskin.sim.equilibrium import (DIVERGED, NO_PROGRESS_ITER, Tolerances, converged_step, correct,
-                                      positive_definite, solver_floors as _floors)
+from kiriskin.sim.equilibrium import (Tolerances, converged_step, correct, hopeless, positive_definite,
+                                      solver_floors as _floors)
 from kiriskin.sim.path import Path, PathRecorder
 from kiriskin.sim.problem import Problem, SolverError
 
@@ -105,9 +105,8 @@ def _increment(problem, q, lam, ev, bar, sign, prev_pred, gsp0, max_iter, tol, f
             raise SolverError(f"non-finite residual at lambda={lam1:.6g}")
         if it == 1:
             r_first = rn
-        elif give_up and (rn > DIVERGED * r_first or (it > NO_PROGRESS_ITER and rn > r_first)):
-            raise SolverError(f"MGDCM increment {'diverged' if rn > DIVERGED * r_first else 'made no progress'} "
-                              f"in {it} iterations near lambda={lam1:.6g}")
+        elif give_up and (why := hopeless(rn, r_first, it - 1)):  # it - 1 iterations past the first
+            raise SolverError(f"MGDCM increment {why} in {it} iterations near lambda={lam1:.6g}")
         if (rn <= max(tol.force * ev1.force_scale, ffloor)
                 and converged_step(dq_norm, prev, q1, q_start, tol, lfloor)):
             return q1, lam1, ev1, it, pred1, sign

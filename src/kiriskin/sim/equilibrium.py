@@ -51,6 +51,17 @@ DIVERGED: float = 1e3
 NO_PROGRESS_ITER: int = 8
 
 
+def hopeless(rn: float, r_first: float, done: int) -> str | None:
+    """``give_up``'s test of an iteration: ``"diverged"`` once the residual ``rn`` exceeds
+    :data:`DIVERGED` times the first one, ``"made no progress"`` once it is still above the first
+    after ``done >= NO_PROGRESS_ITER`` iterations past the first, else ``None``."""
+    if rn > DIVERGED * r_first:
+        return "diverged"
+    if done >= NO_PROGRESS_ITER and rn > r_first:
+        return "made no progress"
+    return None
+
+
 def converged_step(dq_norm: float, prev: float, q: np.ndarray, q_start: np.ndarray, tol: Tolerances,
                    lfloor: float) -> bool:
     """The correction test: ``|δq|`` small against the increment, the floor or the round-off of ``q``,
@@ -103,9 +114,9 @@ def correct(problem: Problem, q: np.ndarray, lam: float, q_start: np.ndarray, *,
             raise SolverError(f"non-finite residual at lambda={lam:.6g}")
         if it == 0:
             r_first = rn
-        elif give_up and (rn > DIVERGED * r_first or (it >= NO_PROGRESS_ITER and rn > r_first)):
-            raise SolverError(f"Newton {'diverged' if rn > DIVERGED * r_first else 'made no progress'} in {it} "
-                              f"iterations at lambda={lam:.6g} (|R| = {rn:.3e}, first {r_first:.3e})")
+        elif give_up and (why := hopeless(rn, r_first, it)):
+            raise SolverError(f"Newton {why} in {it} iterations at lambda={lam:.6g} "
+                              f"(|R| = {rn:.3e}, first {r_first:.3e})")
         ok_r = rn <= max(tol.force * ev.force_scale, ffloor)
         if ok_r and (it == 0 and rn == 0.0 or converged_step(dq_norm, prev, q, q_start, tol, lfloor)):
             return q, ev, it
