@@ -86,6 +86,20 @@ def test_paper_tube_set_with_panels_is_smooth_and_resumes(tmp_path):
     assert (tmp_path / "paper_tubes_fig8.png").stat().st_size > 10_000
 
 
+def test_paper_thin_tube_runs_with_the_definite_descent(tmp_path):
+    """A thin tube of the set is run with the faster stepping (``THIN_JUMP`` after ``THIN_SNAP_AFTER``
+    cuts), and its JSON says so; a tube with panels keeps ``run_tube``'s own (no such keys)."""
+    from kiriskin.sim.paper import THIN_JUMP, THIN_SNAP_AFTER, run_paper_tubes
+
+    run_paper_tubes(tmp_path, designs=("SN",), panels=(True, False), n_axial=1, n_circ=4, displacement=0.05,
+                    n_increments=2)
+    thin = json.loads((tmp_path / "tube_SN_no_panels.json").read_text())
+    assert (thin["jump"], thin["snap_after"]) == (THIN_JUMP, THIN_SNAP_AFTER) == ("relax-definite", 2)
+    assert thin["preset"] == "petg-no-panels" and thin["reached_mm"] == pytest.approx(0.05)
+    stiff = json.loads((tmp_path / "tube_SN_panels.json").read_text())
+    assert "jump" not in stiff and "snap_after" not in stiff
+
+
 def test_auxetic_designs_are_sn_and_an_as_the_paper_says():
     """The table's ``auxetic`` column: the paper (Section 5.2) calls the tubes of its Fig. 9(a), (c),
     SN and AN, auxetic; independently, their closed-form εy along the mechanism has εx's sign."""

@@ -51,6 +51,12 @@ def is_auxetic(design) -> bool:
 
     d = catalogue.get(design) if isinstance(design, str) else design
     return bool(float(kinematics.design_max_state(d).nu) < 0)
+#: How the thin tubes (no panels) find the end of a snap: the definite descent after 2 cuts
+#: (:func:`~kiriskin.sim.analysis.run_tube`'s ``jump``, ``snap_after``), 1.3 times faster per mm than
+#: ``run_tube``'s default on the 5 × 4 SN tube (``docs/simulator.md``). The tubes with panels do not jump.
+THIN_JUMP: str = "relax-definite"
+THIN_SNAP_AFTER: int = 2
+
 #: Displacements (fractions of the run's end) at which deformed snapshots are kept.
 SNAPSHOTS: tuple[float, ...] = (0.0, 0.5, 1.0)
 
@@ -99,11 +105,12 @@ def run_one(design: str, panels: bool, out: Path, *, n_axial: int = 5, n_circ: i
     from kiriskin.sim.report import CsvStream
 
     name = tube_name(design, panels)
+    stepping = {} if panels else dict(jump=THIN_JUMP, snap_after=THIN_SNAP_AFTER)
     start = time.perf_counter()
     with CsvStream(out / f"{name}.csv", "tube") as stream:
         r = run_tube(catalogue.get(design), n_axial=n_axial, n_circ=n_circ,
                      preset=PETG_SPECIMEN if panels else PETG_NO_PANELS, displacement=displacement,
-                     n_increments=n_increments, on_increment=stream.write)
+                     n_increments=n_increments, on_increment=stream.write, **stepping)
     seconds = time.perf_counter() - start
     o = r.obs
     m = r.km.model
@@ -115,7 +122,8 @@ def run_one(design: str, panels: bool, out: Path, *, n_axial: int = 5, n_circ: i
     meta = dict(design=design, panels=panels, n_axial=n_axial, n_circ=n_circ, target_mm=displacement,
                 n_increments=n_increments, reached_mm=float(o.displacement[-1]), completed=bool(r.path.completed),
                 message=r.path.message or "", increments=int(r.path.n - 1), jumps=int(len(o.jumps)),
-                iterations=int(r.path.iterations.sum()), seconds=round(seconds, 2), preset=r.km.preset.name)
+                iterations=int(r.path.iterations.sum()), seconds=round(seconds, 2), preset=r.km.preset.name,
+                **stepping)
     with atomic_open(out / f"{name}.json", "w", encoding="utf-8") as f:
         json.dump(meta, f, indent=1)
     return TubeRecord(design, panels, o.displacement, o.force, o.radial_mid, meta)
