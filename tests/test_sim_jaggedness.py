@@ -121,6 +121,31 @@ def test_paper_tubes_cli_refuses_a_design(capsys):
     assert "--paper-tubes" in capsys.readouterr().err
 
 
+def test_paper_tubes_cli_runs_to_two_centimetres_by_default(tmp_path, monkeypatch, capsys):
+    """``make paper``'s command (no ``--displacement``) asks for the paper's 2 cm; a given one is passed on.
+    ``run_paper_tubes`` is replaced by a recorder (the real runs take hours; the set is tested above)."""
+    import inspect
+
+    import kiriskin.sim.paper as paper
+    from kiriskin.cli import main
+
+    assert inspect.signature(paper.run_paper_tubes).parameters["displacement"].default == 20.0
+    calls = []
+
+    def fake(out, **kw):
+        calls.append(kw)
+        f = tmp_path / "paper_tubes.json"
+        f.write_text(json.dumps({"tubes": []}))
+        return [f]
+
+    monkeypatch.setattr(paper, "run_paper_tubes", fake)
+    assert main(["simulate", "--paper-tubes", "--out", str(tmp_path)]) == 0
+    assert main(["simulate", "--paper-tubes", "--out", str(tmp_path), "--displacement", "3"]) == 0
+    assert "displacement" not in calls[0]
+    assert calls[1]["displacement"] == 3.0
+    assert calls[0]["designs"] == paper.PAPER_DESIGNS and calls[0]["n_axial"] == 5
+
+
 @pytest.mark.slow
 def test_thin_tubes_are_jagged_and_tubes_with_panels_smooth():
     """Paper Section 5.1 and Fig. 8: the tubes without panels (thin circular skins) have force drops,

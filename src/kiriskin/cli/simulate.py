@@ -125,8 +125,10 @@ def _run_paper_tubes(args) -> int:
         print(f"{rec.name}: {m['reached_mm']:.2f} mm of {m['target_mm']:g} ({how}); {m['increments']} increments, "
               f"{m['jumps']} jumps, {m['seconds']:.1f} s{' (files reused)' if reused else ''}", flush=True)
 
+    # --displacement unset: run_paper_tubes's own default (the paper's 2 cm)
+    reach = {} if args.displacement is None else dict(displacement=args.displacement)
     files = run_paper_tubes(args.out, designs=designs, n_axial=args.axial, n_circ=args.circ,
-                            displacement=args.displacement, n_increments=args.increments, on_tube=on_tube)
+                            n_increments=args.increments, on_tube=on_tube, **reach)
     import json
 
     table = json.loads(next(f for f in files if f.name == "paper_tubes.json").read_text(encoding="utf-8"))
