@@ -53,3 +53,57 @@ def test_fe_cell_writes_csv_json_vtk_and_keeps_the_deck(ccx, tmp_path, capsys):
 
     m = meshio.read(tmp_path / "vtk" / "SN_fe_cell_0000.vtu")
     assert m.points.shape[0] == summary["nodes"]
+
+
+def test_compare_refuses_an_unknown_procedure(capsys):
+    with pytest.raises(SystemExit) as exc:  # argparse's refusal of a choice
+        main(["compare", "SN", "--cell", "--procedure", "explicit"])
+    assert exc.value.code == 2
+    assert "--procedure" in capsys.readouterr().err
+
+
+def test_compare_writes_into_an_existing_folder_and_refuses_a_file(tmp_path, capsys, monkeypatch):
+    """``--out`` is a folder: an existing one is used (it was refused as "an existing folder"), a file
+    is refused before any run. The comparison itself is replaced by a recorder."""
+    import kiriskin.fe.compare as cmp
+    from kiriskin.errors import KiriskinError
+
+    def fake(design, **kw):
+        raise KiriskinError(f"recorder reached for {design.label()}")
+
+    monkeypatch.setattr(cmp, "compare_cell", fake)
+    main(["compare", "SN", "--cell", "--out", str(tmp_path)])
+    assert "recorder reached for SN" in capsys.readouterr().err  # the folder was accepted
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    assert main(["compare", "SN", "--cell", "--out", str(f)]) == 2
+    assert "--out must satisfy a folder" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_compare_cell_draws_both_models_and_writes_the_table(ccx, tmp_path, capsys):
+    """``kiriskin compare SN --cell`` (ideal folds, coarse): both models to the same εx, the figure,
+    and a table whose differences are those of two ν = −1 cells (shell within 2 % of the closed form)."""
+    rc = main(["compare", "SN", "--cell", "--ideal-folds", "--mesh", "4", "--increments", "2", "--strain", "0.02",
+               "--procedure", "static", "--out", str(tmp_path), "-q"])
+    assert rc == 0
+    assert "SN: figure" in capsys.readouterr().out
+    assert (tmp_path / "compare_SN_cell.png").stat().st_size > 10_000
+    (row,) = json.loads((tmp_path / "compare_cells.json").read_text())
+    assert row["design"] == "SN" and row["eps_x_max"] == pytest.approx(0.02, rel=1e-6)
+    assert row["d_eps_y"] < 0.02 * 0.02 and row["d_eps_y_closed"] < 0.02 * 0.02
+    assert row["d_stress"] > 0  # the two models' stresses differ (crease strips vs calibrated folds)
+
+
+@pytest.mark.slow
+def test_compare_tube_runs_both_tubes_to_the_shell_reach(ccx, tmp_path, capsys):
+    """``kiriskin compare SN --tube`` on a 1 × 2 tube: both tubes pulled to the same cap displacement,
+    the force ratio and mid-section radii in the table, the figure drawn."""
+    rc = main(["compare", "SN", "--tube", "--tube-cells", "1", "2", "--mesh", "8", "--crease", "1.6",
+               "--displacement", "0.3", "--increments", "2", "--out", str(tmp_path), "-q"])
+    assert rc == 0
+    (row,) = json.loads((tmp_path / "compare_tubes.json").read_text())
+    assert row["cells"] == [1, 2] and row["shell_completed"]
+    assert row["displacement_mm"] == pytest.approx(0.3, rel=1e-6)
+    assert row["force_shell_N"] > 0 and row["force_bar_N"] > 0 and row["force_ratio"] > 0
+    assert (tmp_path / "compare_SN_tube.png").stat().st_size > 10_000

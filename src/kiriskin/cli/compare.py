@@ -25,6 +25,9 @@ def register(sub) -> None:
                    help="bar-and-hinge ridge fold stiffness ratio (default: the preset's, 0 with panels)")
     p.add_argument("--strain", type=float, default=None, help="final eps_x (default: closed form at 0.95 theta*)")
     p.add_argument("--increments", type=int, default=20, help="increments of each model (default 20)")
+    p.add_argument("--procedure", choices=("auto", "static", "dynamic"), default=None,
+                   help="shell run: *STATIC, *DYNAMIC (implicit, damped: through a limit point) or static with "
+                        "the dynamic fallback (default: cells auto, tubes static)")
     p.add_argument("--keep", default=None, metavar="DIR", help="leave the shell model's decks and results in DIR")
     p.add_argument("--out", default="out", help="folder for the figure and the JSON table (default out)")
     p.set_defaults(func=run)
@@ -48,7 +51,7 @@ def run(args) -> int:
         keep = None if args.keep is None else Path(args.keep) / d.label()
         c = compare_cell(d, folder=keep, eps_end=args.strain, n_increments=args.increments, ridge_ratio=args.ridge_ratio,
                          mesh_size=args.mesh or MESH_SIZE, ideal_folds=args.ideal_folds,
-                         crease_width=args.crease or CREASE_WIDTH)
+                         crease_width=args.crease or CREASE_WIDTH, procedure=args.procedure or "auto", timeout=args.timeout)
         fig = plot_cell(c, out / f"compare_{d.label()}_cell.png")
         rows += table_rows(c)
         print(f"{d.label()}: figure {fig}; " + ", ".join(f"{k} {v:.4g}" for k, v in rows[-1].items()
@@ -74,7 +77,7 @@ def _tube(args, out) -> int:
         c = compare_tube(d, n_axial=n, n_circ=m, displacement=args.displacement, n_increments=args.increments,
                          ridge_ratio=args.ridge_ratio, folder=keep, mesh_size=args.mesh or MESH_SIZE,
                          ideal_folds=args.ideal_folds, crease_width=args.crease or CREASE_WIDTH,
-                         procedure="static", timeout=args.timeout, reuse=args.reuse)
+                         procedure=args.procedure or "static", timeout=args.timeout, reuse=args.reuse)
         fig = plot_tube(c, out / f"compare_{d.label()}_tube.png")
         rows += tube_rows(c)
         print(f"{d.label()}: figure {fig}; " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
