@@ -203,3 +203,24 @@ def test_buckling_mode_of_the_flat_cell_is_periodic_and_out_of_plane(ccx, tmp_pa
     HN = c.hinge_nodes
     tip = phi[HN[:, 1], 2] - phi[HN[:, [0, 2, 3]], 2].mean(axis=1)
     assert tip @ c.hinge_popup > 0
+
+
+def test_mass_scale_scales_only_the_dynamic_decks_densities():
+    """``mass_scale`` multiplies every ``*DENSITY`` of the cell's ``*DYNAMIC`` deck and leaves the static
+    deck alone; a non-positive or non-finite value is refused by name (before any run)."""
+    from kiriskin.fe.analysis import _stretch_deck, run_cell
+
+    cell = build_cell(catalogue.get("SN"), mesh_size=8.0, crease_width=1.6)
+
+    def densities(deck: str) -> list[float]:
+        lines = deck.splitlines()
+        return [float(lines[i + 1]) for i, line in enumerate(lines) if line.startswith("*DENSITY")]
+
+    base = densities(_stretch_deck(cell, 0.1, procedure="dynamic", n_increments=2))
+    heavy = densities(_stretch_deck(cell, 0.1, procedure="dynamic", n_increments=2, mass_scale=1e3))
+    static = densities(_stretch_deck(cell, 0.1, procedure="static", n_increments=2, mass_scale=1e3))
+    assert len(base) == len(heavy) >= 2
+    assert np.allclose(heavy, 1e3 * np.array(base), rtol=1e-12) and static == base
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(KiriskinError, match="mass_scale"):
+            run_cell(catalogue.get("SN"), mass_scale=bad, mesh_size=8.0, crease_width=1.6)

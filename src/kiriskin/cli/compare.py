@@ -25,6 +25,8 @@ def register(sub) -> None:
                    help="bar-and-hinge ridge fold stiffness ratio (default: the preset's, 0 with panels)")
     p.add_argument("--strain", type=float, default=None, help="final eps_x (default: closed form at 0.95 theta*)")
     p.add_argument("--increments", type=int, default=20, help="increments of each model (default 20)")
+    p.add_argument("--mass-scale", type=float, default=1.0,
+                   help="cells, *DYNAMIC shell run: densities times this (quasi-static dynamics through a snap)")
     p.add_argument("--procedure", choices=("auto", "static", "dynamic"), default=None,
                    help="shell run: *STATIC, *DYNAMIC (implicit, damped: through a limit point) or static with "
                         "the dynamic fallback (default: cells auto, tubes static)")
@@ -45,13 +47,18 @@ def run(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.tube:
+        if args.mass_scale != 1.0:
+            from kiriskin.errors import bad_value
+
+            raise bad_value("--mass-scale", "absent for --tube (cells only)", args.mass_scale)
         return _tube(args, out)
     rows = []
     for d in designio.load(args.design):
         keep = None if args.keep is None else Path(args.keep) / d.label()
         c = compare_cell(d, folder=keep, eps_end=args.strain, n_increments=args.increments, ridge_ratio=args.ridge_ratio,
                          mesh_size=args.mesh or MESH_SIZE, ideal_folds=args.ideal_folds,
-                         crease_width=args.crease or CREASE_WIDTH, procedure=args.procedure or "auto", timeout=args.timeout)
+                         crease_width=args.crease or CREASE_WIDTH, procedure=args.procedure or "auto", timeout=args.timeout,
+                         mass_scale=args.mass_scale)
         fig = plot_cell(c, out / f"compare_{d.label()}_cell.png")
         rows += table_rows(c)
         print(f"{d.label()}: figure {fig}; " + ", ".join(f"{k} {v:.4g}" for k, v in rows[-1].items()

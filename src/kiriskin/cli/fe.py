@@ -32,6 +32,8 @@ def register(sub) -> None:
     p.add_argument("--increments", type=int, default=20, help="nominal number of increments (default 20)")
     p.add_argument("--procedure", choices=("auto", "static", "dynamic"), default="auto",
                    help="*STATIC, *DYNAMIC (implicit, damped) or static with the dynamic fallback (default)")
+    p.add_argument("--mass-scale", type=float, default=1.0,
+                   help="--cell, *DYNAMIC: densities times this (quasi-static dynamics through a snap; default 1)")
     p.add_argument("--threads", type=int, default=1, help="ccx threads (default 1)")
     p.add_argument("--grow-iterations", type=int, default=None,
                    help="--sheet/--tube, *STATIC: ccx grows an increment after two of at most this many iterations "
@@ -60,7 +62,7 @@ def run(args) -> int:
         if args.cell:
             r = run_cell(d, eps_end=args.strain, n_increments=args.increments, procedure=args.procedure,
                          buckle=args.buckle, imperfection=args.imperfection, folder=args.keep, threads=args.threads,
-                         planar=args.planar, **shell)
+                         planar=args.planar, mass_scale=args.mass_scale, **shell)
             layout = "cell"
         else:
             r = _run_layout(d, args, shell)
@@ -103,6 +105,8 @@ def _run_layout(d, args, shell):
 
     if args.buckle:
         raise bad_value("--buckle", "absent for --sheet and --tube (cells only)", True)
+    if args.mass_scale != 1.0:
+        raise bad_value("--mass-scale", "absent for --sheet and --tube (cells only)", args.mass_scale)
     if args.planar and args.tube:
         raise bad_value("--planar", "absent for --tube (cells and sheets only)", True)
     n, m = args.sheet if args.sheet else args.tube_cells

@@ -171,10 +171,14 @@ def buckle_mode(cell: FECell, folder: Path, *, threads: int = 1, load: float = 1
     raise CalculixError(f"ccx found no buckling factor >= {BUCKLE_MIN_FACTOR} down to a load of {load:g} N")
 
 
-def _stretch_deck(cell: FECell, u_end: float, *, procedure: str, n_increments: int, planar: bool = False) -> str:
+def _stretch_deck(cell: FECell, u_end: float, *, procedure: str, n_increments: int, planar: bool = False,
+                  mass_scale: float = 1.0) -> str:
     d1 = cell.dummies[0]
+    model = cell.model
+    if procedure == "dynamic" and mass_scale != 1.0:  # the quasi-static use of dynamics: periods brought up
+        model = model.with_(sections=tuple(replace(sec, density=sec.density * mass_scale) for sec in model.sections))
     # the stretch ramped over the step explicitly: a *DYNAMIC step may otherwise apply it at once
-    cards = D.model_cards(cell.model) + _cards_bc(cell, planar) + ["*AMPLITUDE, NAME=RAMP", "0., 0., 1., 1."]
+    cards = D.model_cards(model) + _cards_bc(cell, planar) + ["*AMPLITUDE, NAME=RAMP", "0., 0., 1., 1."]
     dt = 1.0 / n_increments
     if procedure == "static":
         cards += [f"*STEP, NLGEOM, INC={100 * n_increments}", "*STATIC",
@@ -193,7 +197,7 @@ def run_cell(design, *, eps_end: float | None = None, theta_end: float | None = 
              procedure: Literal["static", "dynamic", "auto"] = "auto", buckle: bool = False,
              imperfection: float = 0.02, folder: str | Path | None = None, threads: int = 1,
              progress: bool | None = None, planar: bool = False, timeout: float | None = None,
-             **cell_options) -> FEResult:
+             mass_scale: float = 1.0, **cell_options) -> FEResult:
     """Stretch the periodic shell cell of ``design`` along x to ``eps_end``.
 
     ``eps_end`` defaults to the closed-form εx at ``theta_end`` (default 0.95 θ*), as
@@ -204,6 +208,8 @@ def run_cell(design, *, eps_end: float | None = None, theta_end: float | None = 
     panels' stiffened regions at z = 0 (as :func:`kiriskin.sim.analysis.run_cell`). ``cell_options``
     go to :func:`kiriskin.fe.cell.build_cell`. ``folder`` keeps the decks and results
     (default: a temporary folder, removed). ``timeout`` (s) stops a ccx run (what converged is kept).
+    ``mass_scale``: the ``*DYNAMIC`` run's densities times this (static runs are unaffected), the
+    quasi-static use of dynamics through a snap (the arch of ``tests/test_fe_validation.py`` needs 100).
     """
     from kiriskin.sim.analysis import closed_form, default_theta_end
 
@@ -213,6 +219,8 @@ def run_cell(design, *, eps_end: float | None = None, theta_end: float | None = 
         raise bad_value("n_increments", "an integer >= 1", n_increments)
     if not imperfection >= 0:
         raise bad_value("imperfection", "imperfection >= 0", imperfection)
+    if not (isinstance(mass_scale, (int, float)) and np.isfinite(mass_scale) and mass_scale > 0):
+        raise bad_value("mass_scale", "a finite number > 0", mass_scale)
     if theta_end is None:
         theta_end = default_theta_end(design)
     if eps_end is None:
@@ -248,7 +256,8 @@ def run_cell(design, *, eps_end: float | None = None, theta_end: float | None = 
         for k, proc in enumerate(procs):
             job = f"stretch_{proc}"
             try:
-                run(_stretch_deck(cell, u_end, procedure=proc, n_increments=n_increments, planar=planar), folder,
+                run(_stretch_deck(cell, u_end, procedure=proc, n_increments=n_increments, planar=planar,
+                                  mass_scale=mass_scale), folder,
                     job=job, threads=threads, progress=progress, timeout=timeout)
                 failed = None
                 break
