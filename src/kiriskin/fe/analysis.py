@@ -174,9 +174,7 @@ def buckle_mode(cell: FECell, folder: Path, *, threads: int = 1, load: float = 1
 def _stretch_deck(cell: FECell, u_end: float, *, procedure: str, n_increments: int, planar: bool = False,
                   mass_scale: float = 1.0) -> str:
     d1 = cell.dummies[0]
-    model = cell.model
-    if procedure == "dynamic" and mass_scale != 1.0:  # the quasi-static use of dynamics: periods brought up
-        model = model.with_(sections=tuple(replace(sec, density=sec.density * mass_scale) for sec in model.sections))
+    model = cell.model.mass_scaled(mass_scale) if procedure == "dynamic" else cell.model
     # the stretch ramped over the step explicitly: a *DYNAMIC step may otherwise apply it at once
     cards = D.model_cards(model) + _cards_bc(cell, planar) + ["*AMPLITUDE, NAME=RAMP", "0., 0., 1., 1."]
     dt = 1.0 / n_increments

@@ -117,6 +117,13 @@ class ShellModel:
     def with_(self, **kw) -> "ShellModel":
         return replace(self, **kw)
 
+    def mass_scaled(self, factor: float) -> "ShellModel":
+        """The model with every section's density times ``factor`` (the quasi-static use of
+        ``*DYNAMIC``: periods brought up to a fraction of the step); ``factor == 1`` returns it unchanged."""
+        if factor == 1.0:
+            return self
+        return self.with_(sections=tuple(replace(sec, density=sec.density * factor) for sec in self.sections))
+
 
 def num(x: float) -> str:
     """A number in at most 19 characters (ccx reads 20).

@@ -236,12 +236,7 @@ def arch_run(a: Arch, folder, *, load: float | None = None, crown_displacement: 
     """
     if (load is None) == (crown_displacement is None):
         raise bad_value("load, crown_displacement", "exactly one given", (load, crown_displacement))
-    model = a.model
-    if mass_scale != 1.0:
-        from dataclasses import replace
-
-        model = model.with_(sections=tuple(replace(sec, density=sec.density * mass_scale) for sec in model.sections))
-    cards = D.model_cards(model)
+    cards = D.model_cards(a.model.mass_scaled(mass_scale))
     if not 0 <= hold < 1:
         raise bad_value("hold", "0 <= hold < 1", hold)
     ramp = f"0., 0., {D.num(1 - hold)}, 1." + (", 1., 1." if hold else "")

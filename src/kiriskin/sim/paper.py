@@ -51,6 +51,8 @@ def is_auxetic(design) -> bool:
 
     d = catalogue.get(design) if isinstance(design, str) else design
     return bool(float(kinematics.design_max_state(d).nu) < 0)
+
+
 #: How the thin tubes (no panels) find the end of a snap: the definite descent after 2 cuts
 #: (:func:`~kiriskin.sim.analysis.run_tube`'s ``jump``, ``snap_after``), 1.3 times faster per mm than
 #: ``run_tube``'s default on the 5 × 4 SN tube (``docs/simulator.md``). The tubes with panels do not jump.
