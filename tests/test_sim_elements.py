@@ -250,6 +250,67 @@ def test_plate_mesh_is_conforming_across_shared_edges():
         np.testing.assert_allclose(m.hinge_length[m.hinge_law == FOLD].sum(), 10.0)
 
 
+def test_plate_mesh_across_a_period_is_the_unwrapped_mesh_shifted():
+    """Two squares side by side along a period of 10 in y: the second stored with its far
+    vertices at y = 0.5 and 0 (≡ 10.5 and 10, one node each). With ``period`` the mesh equals,
+    node for node modulo the period, the mesh of the pattern written out without the seam; without
+    it the seam square's centre, edge and interior nodes land across the pattern."""
+    from kiriskin.sim.plates import subdivide
+
+    # nodes 0-3: the square y in [8, 9]; 4, 5 the second square's far corners (y = 10 and 10.5)
+    unwrapped = np.array([[0, 8, 0], [1, 8, 0], [1, 9, 0], [0, 9, 0], [1, 10.5, 0], [0, 10, 0]], float)
+    stored = unwrapped.copy()
+    stored[4:, 1] -= 10.0  # where the pattern keeps them: y = 0.5 and 0
+    polys = [[0, 1, 2, 3], [3, 2, 4, 5]]
+    for r in (1, 2, 3):
+        ref = subdivide(unwrapped, polys, r)
+        me = subdivide(stored, polys, r, period=(1, 10.0))
+        np.testing.assert_array_equal(me.triangles, ref.triangles)
+        dy = me.nodes - ref.nodes
+        np.testing.assert_allclose(dy[:, [0, 2]], 0.0, atol=1e-12)
+        np.testing.assert_allclose(np.mod(dy[:, 1] + 5.0, 10.0) - 5.0, 0.0, atol=1e-12)
+        bad = subdivide(stored, polys, r)  # without the period: the seam square's centre is off it
+        c = bad.centres[1]
+        assert abs(np.mod(bad.nodes[c, 1] - ref.nodes[c, 1] + 5.0, 10.0) - 5.0) > 4.0
+
+
+def test_thin_tube_plate_mesh_stays_on_the_tube_wall():
+    """The thin-skin tube (plate meshes, circular section): no bar crosses the tube — every bar is
+    shorter than the longest polygon edge of the flat pattern, measured by minimum image around
+    the circumference — and every node but the caps' reference nodes lies on the wall (radius R
+    to 1e-9). Before seam polygons were meshed across the seam, 380 bars of the 5 × 4 SN tube
+    were chords of up to 64 mm (the diameter) through the tube."""
+    from kiriskin import catalogue
+    from kiriskin.sim import kirigami
+    from kiriskin.sim.calibration import PETG_NO_PANELS
+
+    seen = {}
+    orig = kirigami.subdivide_polygons
+
+    def spy(X, polys, r, **kw):
+        seen.update(X=X, polys=polys, period=kw.get("period"))
+        return orig(X, polys, r, **kw)
+
+    kirigami.subdivide_polygons = spy
+    try:
+        km = kirigami.build(catalogue.get("SN"), "tube", 2, 4, preset=PETG_NO_PANELS, imperfection=0)
+    finally:
+        kirigami.subdivide_polygons = orig
+    axis, length = seen["period"]
+    X = seen["X"]
+    longest = 0.0
+    for p in seen["polys"]:
+        d = X[np.roll(p, -1)] - X[p]
+        d[:, axis] -= length * np.round(d[:, axis] / length)
+        longest = max(longest, float(np.linalg.norm(d, axis=1).max()))
+    m = km.model
+    L = np.linalg.norm(m.nodes[m.bars[:, 1]] - m.nodes[m.bars[:, 0]], axis=1)
+    assert L.max() <= longest * (1 + 1e-9)
+    wall = np.setdiff1d(np.arange(m.n_nodes), km.ref_nodes)
+    rad = np.hypot(m.nodes[wall, 1], m.nodes[wall, 2])
+    np.testing.assert_allclose(rad, length / (2 * np.pi), rtol=1e-9)
+
+
 def test_subdivide_rejects_bad_input():
     from kiriskin.sim.plates import subdivide
 
@@ -257,6 +318,9 @@ def test_subdivide_rejects_bad_input():
         subdivide(_octagon(), [list(range(8))], 0)
     with pytest.raises(ValueError, match="polygons"):
         subdivide(_octagon(), [[0, 1, 1]], 2)
+    for period in ((3, 1.0), (1, 0.0), (1, np.nan), 5.0, (True, 1.0)):
+        with pytest.raises(ValueError, match="period"):
+            subdivide(_octagon(), [list(range(8))], 2, period=period)
 
 
 def test_dihedral_in_blocks_equals_one_piece():

@@ -170,11 +170,11 @@ def test_solve_newton_rejects_an_unknown_jump():
         solve_newton(p, 0.1, jump="dynamic")
 
 
-#: The thin tube's force levels, previous stepping against the definite descent after 2 cuts (measured:
-#: 0.2627–0.2628 N at 0.5 mm for both, at 10, 20 and 40 nominal increments to 1 mm).
+#: The thin tube's force levels, previous stepping against the definite descent after 2 cuts (measured
+#: on the seam-corrected plate mesh: 0.2995–0.2996 N at 0.5 mm for both, at 6 and 12 nominal increments).
 FORCE_RTOL = 0.01
 #: The limit load before the first snap: the last converged state before a jump is 1/16 (previous) or
-#: 1/4 (2 cuts) of a nominal increment before it (measured 0.749 N and 0.713 N).
+#: 1/4 (2 cuts) of a nominal increment before it (measured 1.016 N at 0.181 mm and 0.979 N at 0.175 mm).
 PEAK_RTOL = 0.08
 
 
@@ -182,7 +182,7 @@ PEAK_RTOL = 0.08
 def test_definite_descent_after_two_cuts_keeps_the_thin_tube_curve():
     """2 × 4 SN tube without panels to 0.6 mm: the stepping of the benchmark (``relax-definite``,
     ``snap_after=2``) at two increment sizes against the previous one (``relax``, 4 cuts): the same
-    first snap (the fall of ~70 % at 0.15 mm, the one drop above 20 %), the same force after it, and
+    first snap (the fall of ~80 % at 0.18 mm, the one drop above 20 %), the same force after it, and
     the same count of drops above 20 % at both increment sizes (± 20 %)."""
     from kiriskin import catalogue
     from kiriskin.sim.analysis import run_tube
@@ -200,7 +200,7 @@ def test_definite_descent_after_two_cuts_keeps_the_thin_tube_curve():
         j = force_drops(o.displacement, o.force, threshold=0.2)
         major[name] = j.count
         i = int(np.argmax(np.where(o.displacement < 0.3, o.force, -np.inf)))
-        assert 0.14 <= o.displacement[i] <= 0.17 and 0.6 <= j.relative[0] <= 0.8, name
+        assert 0.16 <= o.displacement[i] <= 0.19 and 0.7 <= j.relative[0] <= 0.9, name
         assert o.force[i] == pytest.approx(runs["previous"].obs.force.max(), rel=PEAK_RTOL), name
         assert np.interp(0.5, o.displacement, o.force) == pytest.approx(
             np.interp(0.5, runs["previous"].obs.displacement, runs["previous"].obs.force), rel=FORCE_RTOL), name

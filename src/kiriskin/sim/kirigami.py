@@ -281,7 +281,9 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
         bands = specimen_.add_tape_bands(pl, spec.tape_band, preset.substrate, period=2 * m * d.Ly)
     mesh = None
     if subdivide > 1:  # every panel and flap a plate mesh, conforming across the fold lines
-        mesh = subdivide_polygons(pl.X, pl.polys, subdivide)
+        # a tube's pattern is periodic around it: seam polygons are meshed across the seam
+        period = (1, 2 * m * d.Ly) if layout == "tube" else None
+        mesh = subdivide_polygons(pl.X, pl.polys, subdivide, period=period)
     X = pl.X if mesh is None else mesh.nodes
     normals = np.tile([0.0, 0.0, 1.0], (len(X), 1))
     if layout == "tube":

@@ -12,6 +12,12 @@ polygon order, as :func:`kiriskin.sim.model.from_panels` places them), then the 
 then the interior nodes. Positions are barycentric interpolations of the input nodes, so a
 mesh of a rigidly folded state lies on its (planar) panels and flaps.
 
+``period``: the flat pattern of a tube is periodic around it, and a polygon at the seam has
+vertices on both sides of the period (a node is stored once, at one end). With ``period =
+(axis, length)`` every difference of positions along ``axis`` is taken as its minimum image, so
+a seam polygon's centre, edge and interior nodes are placed on the polygon itself (the tube's
+map, periodic in that coordinate, then wraps them), not spread across the whole pattern.
+
 >>> import numpy as np
 >>> X = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0.5, 0]], float)
 >>> m = subdivide(X, [[0, 1, 2, 3], [1, 4, 2]], 2)
@@ -65,11 +71,38 @@ def _grid(r: int) -> tuple[np.ndarray, np.ndarray]:
     return ij, np.array(tris, np.int64)
 
 
-def subdivide(nodes, polygons, r: int) -> TriMesh:
+def _minimum_image(period):
+    """``d -> d`` with the ``period = (axis, length)`` component taken as its minimum image."""
+    if period is None:
+        return lambda d: d
+    axis, length = period
+
+    def f(d: np.ndarray) -> np.ndarray:
+        d = np.array(d, dtype=float)
+        d[..., axis] -= length * np.round(d[..., axis] / length)
+        return d
+
+    return f
+
+
+def _check_period(period):
+    if period is None:
+        return None
+    try:
+        axis, length = period
+    except (TypeError, ValueError):
+        raise bad_value("period", "None or (axis, length)", period) from None
+    if isinstance(axis, bool) or axis not in (0, 1, 2) or not (np.isfinite(length) and length > 0):
+        raise bad_value("period", "(axis in 0, 1, 2, length > 0)", period)
+    return int(axis), float(length)
+
+
+def subdivide(nodes, polygons, r: int, *, period: tuple[int, float] | None = None) -> TriMesh:
     """Conforming mesh of ``polygons`` (convex, vertex index lists) with ``r`` segments per edge.
 
     ``r = 1`` gives the fan triangles themselves. Fan centres sit at the polygons' area
-    centroids.
+    centroids. ``period``: ``(axis, length)`` of a pattern periodic along ``axis`` (a tube's
+    circumference): positions are interpolated across the seam by minimum image (the module).
     """
     from kiriskin.sim.model import _polygon_area_centroid
 
@@ -79,6 +112,7 @@ def subdivide(nodes, polygons, r: int) -> TriMesh:
     if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 1:
         raise bad_value("r", "an integer >= 1 (segments per edge)", r)
     r = int(r)
+    wrap = _minimum_image(_check_period(period))
     polys = [np.asarray(p, dtype=np.int64) for p in polygons]
     for i, p in enumerate(polys):
         if len(p) < 3 or len(set(p.tolist())) != len(p):
@@ -90,7 +124,7 @@ def subdivide(nodes, polygons, r: int) -> TriMesh:
             fans.append((int(p[0]), int(p[1]), int(p[2]), pi))
             continue
         centres[pi] = len(X) + len(cpos)
-        cpos.append(_polygon_area_centroid(X[p])[1])
+        cpos.append(_polygon_area_centroid(X[p[0]] + wrap(X[p] - X[p[0]]))[1])  # seam polygons unwrapped
         fans += [(int(centres[pi]), int(p[k]), int(p[(k + 1) % len(p)]), pi) for k in range(len(p))]
     Y = np.concatenate([X, np.array(cpos).reshape(-1, 3)])
     n = len(Y)
@@ -102,7 +136,7 @@ def subdivide(nodes, polygons, r: int) -> TriMesh:
             key = (min(u, v), max(u, v))
             if key not in edge_nodes:
                 edge_nodes[key] = np.r_[key[0], n + np.arange(r - 1), key[1]]
-                extra.append(Y[key[0]] + t[:, None] * (Y[key[1]] - Y[key[0]]))
+                extra.append(Y[key[0]] + t[:, None] * wrap(Y[key[1]] - Y[key[0]]))
                 n += r - 1
 
     def edge(u: int, v: int) -> np.ndarray:
@@ -123,7 +157,8 @@ def subdivide(nodes, polygons, r: int) -> TriMesh:
         ids[on12] = edge(b, c)[j[on12]]
         ids[inside] = n + np.arange(n_in)
         n += n_in
-        interior.append((w0[inside, None] * Y[a] + i[inside, None] * Y[b] + j[inside, None] * Y[c]) / r)
+        Yb, Yc = Y[a] + wrap(Y[b] - Y[a]), Y[a] + wrap(Y[c] - Y[a])  # the triangle unwrapped at its corner a
+        interior.append((w0[inside, None] * Y[a] + i[inside, None] * Yb + j[inside, None] * Yc) / r)
         tris.append(ids[sub])
     allX = np.concatenate([Y, *extra, *interior]) if fans else Y
     parent = np.repeat(np.array([f[3] for f in fans], np.int64), len(sub))
