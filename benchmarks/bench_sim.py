@@ -21,11 +21,14 @@
   tape bands, perforated creases) to 2 cm against the rigid model in the same run: times, their
   ratio, force and mean substrate stress at 2 cm (``--specimen-only``: just this).
 * the paper's 5 × 4 SN tube *without* panels (``PETG_NO_PANELS``: plate mesh, circular section,
-  jumps past limit points) to 20 mm (``--full-mm``; target < 5 min) by the new stepping (a jump after
-  2 cuts, found by the descent from positive definite matrices: ``jump="relax-definite"``,
-  ``snap_after=2``), and both it and the previous one (``run_tube``'s default: ``relax`` after 4
-  cuts) to ``--baseline-mm`` (default 2 mm) in the same run, with the ratio of their time per mm
-  (``--skip-baseline`` leaves the comparison out; ``--thin-designs SN,SP`` for more designs). Each
+  jumps past limit points) to 20 mm (``--full-mm``; target < 5 min) in ``--thin-increments``
+  nominal increments (default 40, ``make paper``'s) by the present stepping (a jump after 2 cuts,
+  found by the descent from positive definite matrices: ``jump="relax-definite"``,
+  ``snap_after=2``) on the seam-corrected plate mesh, and, to ``--baseline-mm`` (default 2 mm) in
+  the same run, it against the two earlier methods: the previous stepping (``run_tube``'s default:
+  ``relax`` after 4 cuts) and the previous mesh (seam polygons spread around the tube), with the
+  ratios of their time per mm (``--skip-baseline`` leaves the comparison out; ``--thin-designs
+  SN,SP`` for more designs). Each
   prints its time, increments, jumps, evaluations and factorisations by kind (machine-independent),
   the drops above 2 % and 20 % (:func:`kiriskin.sim.jaggedness.force_drops`) and the force at a few
   displacements. ``--thin-only`` runs only this.
@@ -244,11 +247,18 @@ def report_specimen(design: str = "SN") -> None:
 THIN_STEPPINGS = {"previous (relax)": ("relax", 4), "definite, 2 cuts": ("relax-definite", 2)}
 
 
-def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: int = 80, design: str = "SN",
-                  jump: str = "relax", snap_after: int = 4) -> dict:
+#: The thin tube's nominal increments to 20 mm (``make paper``'s, :func:`kiriskin.sim.paper.run_one`).
+THIN_INCREMENTS = 40
+
+
+def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: int = THIN_INCREMENTS,
+                  design: str = "SN", jump: str = "relax", snap_after: int = 4, seam: bool = True) -> dict:
     """The 5 × 4 tube without panels to ``displacement`` (mm): time, counts and jaggedness.
-    ``jump``, ``snap_after``: the stepping (:func:`~kiriskin.sim.newton.solve_newton`)."""
-    from kiriskin.sim import analysis
+    ``jump``, ``snap_after``: the stepping (:func:`~kiriskin.sim.newton.solve_newton`); ``n_increments``
+    nominal increments to 20 mm (proportionally fewer to less). ``seam=False``: the plate mesh as it
+    was before seam polygons were meshed across the tube's seam (``subdivide`` without ``period``:
+    their nodes spread around the tube, 380 bars crossing it), the baseline of the fix."""
+    from kiriskin.sim import analysis, kirigami
     from kiriskin.sim.calibration import PETG_NO_PANELS
     from kiriskin.sim.jaggedness import force_drops
 
@@ -267,6 +277,9 @@ def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: in
         return g
 
     orig = analysis.solve_newton
+    mesh0 = kirigami.subdivide_polygons
+    if not seam:
+        kirigami.subdivide_polygons = lambda X, polys, r, **kw: mesh0(X, polys, r)
     Problem.evaluate, CholeskyPattern.factor = counted("evaluate", ev0), counted("cholesky", ch0)
     SymmetricLU.__init__, newton.lu_pivots_positive = counted("lu", lu0), counted("inertia", in0)
     analysis.solve_newton = lambda *a, **k: orig(*a, **{**k, "give_up": give_up})
@@ -279,6 +292,7 @@ def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: in
     finally:
         Problem.evaluate, CholeskyPattern.factor, SymmetricLU.__init__, newton.lu_pivots_positive = ev0, ch0, lu0, in0
         analysis.solve_newton = orig
+        kirigami.subdivide_polygons = mesh0
     o = r.obs
     return dict(time=dt, reached=float(o.displacement[-1]), completed=r.path.completed, message=r.path.message,
                 increments=r.path.n - 1, jumps=len(o.jumps), drops=force_drops(o.displacement, o.force),
@@ -288,21 +302,25 @@ def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: in
 
 
 def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full_mm: float = 20.0,
-                     designs: tuple[str, ...] = ("SN",)) -> None:
-    """Per design: the new stepping (``definite, 2 cuts``) to ``full_mm`` and, unless
-    ``skip_baseline``, both steppings to ``baseline_mm`` in the same run, with the ratio of their
-    time per mm."""
-    print(f"5 x 4 tubes without panels (petg-no-panels), load average "
+                     designs: tuple[str, ...] = ("SN",), n_increments: int = THIN_INCREMENTS) -> None:
+    """Per design: the present model and stepping (seam-corrected mesh, ``definite, 2 cuts``) to
+    ``full_mm`` and, unless ``skip_baseline``, to ``baseline_mm`` in the same run against the two
+    earlier methods: the previous stepping (``relax`` after 4 cuts) and the previous mesh (seam
+    polygons spread around the tube), with the ratios of their time per mm."""
+    print(f"5 x 4 tubes without panels (petg-no-panels), {n_increments} nominal increments to 20 mm, load average "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
-    new, old = "definite, 2 cuts", "previous (relax)"
+    new, old, old_mesh = "present", "previous stepping", "previous mesh"
+    settings = {new: (THIN_STEPPINGS["definite, 2 cuts"], True),
+                old: (THIN_STEPPINGS["previous (relax)"], True),
+                old_mesh: (THIN_STEPPINGS["definite, 2 cuts"], False)}
     for design in designs:
         # the comparison first: it prints even if the long run is interrupted
-        runs = [] if skip_baseline else [(new, baseline_mm), (old, baseline_mm)]
+        runs = [] if skip_baseline else [(new, baseline_mm), (old, baseline_mm), (old_mesh, baseline_mm)]
         runs.append((new, full_mm))
         per_mm = {}
         for k, (label, mm) in enumerate(runs):
-            jump, after = THIN_STEPPINGS[label]
-            r = thin_tube_run(mm, design=design, jump=jump, snap_after=after)
+            (jump, after), seam = settings[label]
+            r = thin_tube_run(mm, design=design, jump=jump, snap_after=after, seam=seam, n_increments=n_increments)
             j, big = r["drops"], r["major"]
             if k < len(runs) - 1:
                 per_mm[label] = r["time"] / max(r["reached"], 1e-9)
@@ -314,9 +332,10 @@ def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full
                   f"(refused ones too) + {r['lu']} LU + {r['inertia']} inertia LU; "
                   f"{j.count} drops > {j.threshold:.0%} ({j.per_mm:.2f} per mm), {big.count} > {big.threshold:.0%}; "
                   f"force " + ", ".join(f"{v:.3g} N at {k:g} mm" for k, v in r["force"].items()))
-            if len(per_mm) == 2 and k == 1:
-                print(f"  {design} time per mm to {baseline_mm:g} mm, previous / new: "
-                      f"x{per_mm[old] / per_mm[new]:.2f}")
+            if len(per_mm) == 3 and k == 2:
+                for base in (old, old_mesh):
+                    print(f"  {design} time per mm to {baseline_mm:g} mm, {base} / present: "
+                          f"x{per_mm[base] / per_mm[new]:.2f}")
     print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
@@ -335,8 +354,12 @@ def main(argv=None) -> None:
     ap.add_argument("--full-mm", type=float, default=20.0,
                     help="thin tube: displacement (mm) of the new stepping's run (default 20)")
     ap.add_argument("--thin-designs", default="SN", help="thin tube: designs, comma-separated (default SN)")
+    ap.add_argument("--thin-increments", type=int, default=THIN_INCREMENTS,
+                    help=f"thin tube: nominal increments to 20 mm (default {THIN_INCREMENTS}, make paper's)")
     args = ap.parse_args(argv)
-    thin = dict(full_mm=args.full_mm, designs=tuple(args.thin_designs.split(",")))
+    if args.thin_increments < 1:
+        ap.error(f"--thin-increments must be >= 1, got {args.thin_increments}")
+    thin = dict(full_mm=args.full_mm, designs=tuple(args.thin_designs.split(",")), n_increments=args.thin_increments)
     if args.thin_only:
         report_thin_tube(args.baseline_mm, args.skip_baseline, **thin)
         return

@@ -206,3 +206,33 @@ def test_definite_descent_after_two_cuts_keeps_the_thin_tube_curve():
             np.interp(0.5, runs["previous"].obs.displacement, runs["previous"].obs.force), rel=FORCE_RTOL), name
     assert major["new"] >= 1 and abs(major["new, fine"] - major["new"]) <= 0.2 * major["new"]
     assert major["new"] == major["previous"]
+
+
+def test_a_failed_descent_names_the_hinges_whose_wing_collapsed():
+    """Two plate triangles on a hinge: with the free wing node moved onto the axis' line (wing
+    sine 1e-7) a descent that fails says so, naming the hinge and its group; at the flat state the
+    message has no such clause. The sine itself against the closed form of a wing at angle α."""
+    from kiriskin.sim.dihedral import wing_sines
+    from kiriskin.sim.equilibrium import COLLAPSED_WING_SINE, Tolerances, collapsed_hinges, relax, solver_floors
+    from kiriskin.sim.model import from_panels
+    from kiriskin.sim.problem import Problem, SolverError
+
+    for a in (0.3, 1.0, 2.0):  # a wing at angle a to the axis, the other at 90°
+        x = np.array([[[0, 0, 0], [1, 0, 0], [np.cos(a), np.sin(a), 0], [0.5, -1, 0]]])
+        x[0, 3] = [1.0, -1.0, 0.0]
+        assert wing_sines(x)[0] == pytest.approx(np.sin(a), rel=1e-12)
+    X = np.array([[0, 0, 0], [10, 0, 0], [5, 8, 0], [5, -8, 0]], float)
+    m = from_panels(X, [[0, 1, 2], [1, 0, 3]], thickness=0.05, E=2200.0, nu=0.38)
+    p = Problem.build(m, (Support(np.array([0, 1, 2])),))
+    tol = Tolerances()
+    q = np.zeros(p.n_free)
+    assert collapsed_hinges(p, q, 0.0) == ""
+    # node 3 (the only free one) moved to 1e-6 mm off the axis, beyond node 1
+    free = p.dofs.T[9:12]
+    import scipy.sparse.linalg as spla
+
+    q_bad = spla.lsqr(free, np.array([15.0, -1e-6, 0.0]) - X[3])[0]
+    note = collapsed_hinges(p, q_bad, 0.0)
+    assert "1 hinge(s)" in note and "hinge 0" in note and f"< {COLLAPSED_WING_SINE:g}" in note
+    with pytest.raises(SolverError, match="collapsed onto the axis"):
+        relax(p, q_bad, 0.0, tol=tol, floors=solver_floors(p, tol), max_iter=0)

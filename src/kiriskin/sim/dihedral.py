@@ -47,6 +47,23 @@ def _angle(rkj, m, n) -> np.ndarray:
     return np.mod(np.arctan2(y, np.sum(m * n, axis=1)), 2.0 * np.pi)
 
 
+def wing_sines(x: np.ndarray) -> np.ndarray:
+    """The smaller of the two wing sines (nh,) of hinges with node coordinates ``x`` (nh, 4, 3):
+    ``|r_ij × r_kj| / (|r_ij| |r_kj|)`` and ``|r_kj × r_kl| / (|r_kj| |r_kl|)``, the sines of the
+    angles the wings make with the axis at node 1 and node 2. Near 0 a wing triangle has collapsed
+    onto the axis' line: the angle is ill-defined there and its gradient, ``|r_kj| / |m|``, blows up.
+
+    >>> x = np.array([[[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 0]]], dtype=float)
+    >>> round(float(wing_sines(x)[0]), 6)   # both wings at atan(2) to the axis
+    0.894427
+    """
+    rkj, rij, rkl, m, n = _vectors(np.asarray(x, dtype=float))
+    s = np.linalg.norm(rkj, axis=1)
+    sm = np.linalg.norm(m, axis=1) / np.maximum(s * np.linalg.norm(rij, axis=1), np.finfo(float).tiny)
+    sn = np.linalg.norm(n, axis=1) / np.maximum(s * np.linalg.norm(rkl, axis=1), np.finfo(float).tiny)
+    return np.minimum(sm, sn)
+
+
 def dihedral_angle(x: np.ndarray) -> np.ndarray:
     """Dihedral angles (nh,) in ``[0, 2π)`` of hinges with node coordinates ``x`` (nh, 4, 3)."""
     rkj, rij, rkl, m, n = _vectors(x)

@@ -45,6 +45,9 @@ ROUNDOFF: float = 1e-10
 STAGNATION: float = 1e-4
 #: Largest nodal move of one :func:`relax` step, in median bar lengths.
 RELAX_MAX_MOVE: float = 0.25
+#: A hinge whose wing sine (:func:`kiriskin.sim.dihedral.wing_sines`) is below this has a wing triangle
+#: collapsed onto its axis: a failed :func:`relax` names such hinges (:func:`collapsed_hinges`).
+COLLAPSED_WING_SINE: float = 1e-4
 #: ``give_up``: an increment whose residual grows past this multiple of its first one is diverging.
 DIVERGED: float = 1e3
 #: ``give_up``: an increment whose residual is not below its first one after this many iterations is not converging.
@@ -203,7 +206,31 @@ def relax(problem: Problem, q: np.ndarray, lam: float, *, tol: Tolerances, floor
             mu *= 5.0
             if mu > 1e12:
                 break
-    raise SolverError(f"relaxation did not find an equilibrium at lambda={lam:.6g}")
+    raise SolverError(f"relaxation did not find an equilibrium at lambda={lam:.6g}"
+                      + collapsed_hinges(problem, q, lam))
+
+
+def collapsed_hinges(problem: Problem, q: np.ndarray, lam: float) -> str:
+    """What a failed descent at ``(q, λ)`` found collapsed: ``""``, or a clause naming how many hinges
+    have a wing triangle collapsed onto their axis (wing sine below :data:`COLLAPSED_WING_SINE`),
+    the smallest sine, its hinge and group. There the dihedral angle is ill-defined and its force
+    ``M ∂θ/∂x`` jumps with round-off moves, so no descent can settle: the plate mesh has folded
+    through itself (a needle triangle over a short polygon edge inverts under a small strain)."""
+    from kiriskin.sim.dihedral import wing_sines
+
+    m = problem.model
+    if not len(m.hinges):
+        return ""
+    x = m.nodes + problem.z(q, lam)[: 3 * m.n_nodes].reshape(-1, 3)
+    s = wing_sines(x[m.hinges])
+    bad = np.flatnonzero(s < COLLAPSED_WING_SINE)
+    if not len(bad):
+        return ""
+    h = int(bad[np.argmin(s[bad])])
+    group = m.hinge_groups[m.hinge_group[h]] if len(m.hinge_groups) else "?"
+    return (f"; {len(bad)} hinge(s) have a wing triangle collapsed onto the axis (wing sine < "
+            f"{COLLAPSED_WING_SINE:g}; smallest {s[h]:.2e} at hinge {h}, group {group!r}): the mesh has "
+            f"folded through itself there")
 
 
 def positive_definite(problem: Problem, K: sp.spmatrix) -> bool:
