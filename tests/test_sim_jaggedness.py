@@ -150,8 +150,8 @@ def test_paper_tubes_cli_runs_to_two_centimetres_by_default(tmp_path, monkeypatc
 def test_thin_tubes_are_jagged_and_tubes_with_panels_smooth():
     """Paper Section 5.1 and Fig. 8: the tubes without panels (thin circular skins) have force drops,
     the same tube with panels none. 2 × 4 tubes to 1 mm in 10 increments (the 5 × 4 ones take far
-    longer: the benchmark and ``make paper`` run those). Measured (docs/simulator.md): SN 5 drops;
-    with 20 increments SN has 8, so the count is *not* independent of the increment size."""
+    longer: the benchmark and ``make paper`` run those). Measured on the seam-corrected mesh: SN 3 drops
+    at 10 and at 20 increments, SP 4 at both (on the earlier, wrong seam mesh SN had 5 and 8)."""
     from kiriskin import catalogue
     from kiriskin.sim.analysis import run_tube
     from kiriskin.sim.calibration import PETG_NO_PANELS
