@@ -96,14 +96,39 @@ def test_compare_cell_draws_both_models_and_writes_the_table(ccx, tmp_path, caps
 
 
 @pytest.mark.slow
-def test_compare_tube_runs_both_tubes_to_the_shell_reach(ccx, tmp_path, capsys):
+def test_compare_tube_runs_both_tubes_to_the_shell_reach(ccx, tmp_path, capsys, monkeypatch):
     """``kiriskin compare SN --tube`` on a 1 × 2 tube: both tubes pulled to the same cap displacement,
-    the force ratio and mid-section radii in the table, the figure drawn."""
-    rc = main(["compare", "SN", "--tube", "--tube-cells", "1", "2", "--mesh", "8", "--crease", "1.6",
-               "--displacement", "0.3", "--increments", "2", "--out", str(tmp_path), "-q"])
+    the force ratio and mid-section radii in the table, the figure drawn; ``--grow-iterations`` reaches
+    the deck's ``*CONTROLS``, and ``--reuse`` then reads the kept run (ccx replaced by a refusal) and
+    gives the same table."""
+    import kiriskin.fe.layout_run as lr
+
+    keep = tmp_path / "keep"
+    args = ["compare", "SN", "--tube", "--tube-cells", "1", "2", "--mesh", "8", "--crease", "1.6",
+            "--displacement", "0.3", "--increments", "2", "--grow-iterations", "6", "--keep", str(keep),
+            "--out", str(tmp_path), "-q"]
+    rc = main(args)
     assert rc == 0
     (row,) = json.loads((tmp_path / "compare_tubes.json").read_text())
     assert row["cells"] == [1, 2] and row["shell_completed"]
     assert row["displacement_mm"] == pytest.approx(0.3, rel=1e-6)
     assert row["force_shell_N"] > 0 and row["force_bar_N"] > 0 and row["force_ratio"] > 0
     assert (tmp_path / "compare_SN_tube.png").stat().st_size > 10_000
+    assert "4, 8, 9, 16, 10, 6" in (keep / "SN" / "tube_static.inp").read_text()
+
+    def refuse(*a, **k):
+        raise AssertionError("ccx was run although --reuse had a finished run of the same deck")
+
+    monkeypatch.setattr(lr, "run", refuse)
+    assert main(args + ["--reuse"]) == 0
+    (again,) = json.loads((tmp_path / "compare_tubes.json").read_text())
+    assert again == row
+
+
+def test_compare_options_for_the_other_layout_are_refused(capsys):
+    """``--grow-iterations`` is a tube option and ``--threads`` must be at least 1: refused by name
+    before any run."""
+    assert main(["compare", "SN", "--cell", "--grow-iterations", "8"]) == 2
+    assert "--grow-iterations must satisfy absent for --cell" in capsys.readouterr().err
+    assert main(["compare", "SN", "--tube", "--threads", "0"]) == 2
+    assert "--threads must satisfy >= 1" in capsys.readouterr().err

@@ -27,6 +27,10 @@ def register(sub) -> None:
     p.add_argument("--increments", type=int, default=20, help="increments of each model (default 20)")
     p.add_argument("--mass-scale", type=float, default=1.0,
                    help="cells, *DYNAMIC shell run: densities times this (quasi-static dynamics through a snap)")
+    p.add_argument("--grow-iterations", type=int, default=None, metavar="I_G",
+                   help="tubes: ccx grows an increment after two of at most I_G iterations (default ccx's 4; "
+                        "8 takes the 5 x 4 tube to its end in about half an hour, docs/fe.md)")
+    p.add_argument("--threads", type=int, default=1, help="ccx threads (default 1)")
     p.add_argument("--procedure", choices=("auto", "static", "dynamic"), default=None,
                    help="shell run: *STATIC, *DYNAMIC (implicit, damped: through a limit point) or static with "
                         "the dynamic fallback (default: cells auto, tubes static)")
@@ -46,19 +50,23 @@ def run(args) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    from kiriskin.errors import bad_value
+
+    if args.threads < 1:
+        raise bad_value("--threads", ">= 1", args.threads)
     if args.tube:
         if args.mass_scale != 1.0:
-            from kiriskin.errors import bad_value
-
             raise bad_value("--mass-scale", "absent for --tube (cells only)", args.mass_scale)
         return _tube(args, out)
+    if args.grow_iterations is not None:
+        raise bad_value("--grow-iterations", "absent for --cell (tubes only)", args.grow_iterations)
     rows = []
     for d in designio.load(args.design):
         keep = None if args.keep is None else Path(args.keep) / d.label()
         c = compare_cell(d, folder=keep, eps_end=args.strain, n_increments=args.increments, ridge_ratio=args.ridge_ratio,
                          mesh_size=args.mesh or MESH_SIZE, ideal_folds=args.ideal_folds,
                          crease_width=args.crease or CREASE_WIDTH, procedure=args.procedure or "auto", timeout=args.timeout,
-                         mass_scale=args.mass_scale)
+                         mass_scale=args.mass_scale, threads=args.threads)
         fig = plot_cell(c, out / f"compare_{d.label()}_cell.png")
         rows += table_rows(c)
         print(f"{d.label()}: figure {fig}; " + ", ".join(f"{k} {v:.4g}" for k, v in rows[-1].items()
@@ -84,7 +92,8 @@ def _tube(args, out) -> int:
         c = compare_tube(d, n_axial=n, n_circ=m, displacement=args.displacement, n_increments=args.increments,
                          ridge_ratio=args.ridge_ratio, folder=keep, mesh_size=args.mesh or MESH_SIZE,
                          ideal_folds=args.ideal_folds, crease_width=args.crease or CREASE_WIDTH,
-                         procedure=args.procedure or "static", timeout=args.timeout, reuse=args.reuse)
+                         procedure=args.procedure or "static", timeout=args.timeout, reuse=args.reuse,
+                         grow_iterations=args.grow_iterations, threads=args.threads)
         fig = plot_tube(c, out / f"compare_{d.label()}_tube.png")
         rows += tube_rows(c)
         print(f"{d.label()}: figure {fig}; " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
