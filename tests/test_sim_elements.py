@@ -318,7 +318,7 @@ def test_subdivide_rejects_bad_input():
         subdivide(_octagon(), [list(range(8))], 0)
     with pytest.raises(ValueError, match="polygons"):
         subdivide(_octagon(), [[0, 1, 1]], 2)
-    for period in ((3, 1.0), (1, 0.0), (1, np.nan), 5.0, (True, 1.0)):
+    for period in ((3, 1.0), (1, 0.0), (1, np.nan), 5.0, (True, 1.0), (1, "ten")):
         with pytest.raises(ValueError, match="period"):
             subdivide(_octagon(), [list(range(8))], 2, period=period)
 

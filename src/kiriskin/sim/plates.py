@@ -90,6 +90,7 @@ def _check_period(period):
         return None
     try:
         axis, length = period
+        length = float(length)
     except (TypeError, ValueError):
         raise bad_value("period", "None or (axis, length)", period) from None
     if isinstance(axis, bool) or axis not in (0, 1, 2) or not (np.isfinite(length) and length > 0):
