@@ -132,3 +132,21 @@ def test_compare_options_for_the_other_layout_are_refused(capsys):
     assert "--grow-iterations must satisfy absent for --cell" in capsys.readouterr().err
     assert main(["compare", "SN", "--tube", "--threads", "0"]) == 2
     assert "--threads must satisfy >= 1" in capsys.readouterr().err
+
+
+def test_a_kept_run_is_reused_finished_or_stopped_and_only_for_its_own_deck(tmp_path):
+    """``_kept_run``: no kept run or another deck -> ``None`` (run ccx); a log that finished -> ``""``;
+    a log with ccx's ``*ERROR`` (a static step stopped at a limit point) -> that message, so the
+    converged increments are read as after a fresh failure."""
+    from kiriskin.fe.layout_run import _kept_run
+
+    deck = "*HEADING\nkept\n"
+    assert _kept_run(tmp_path, "tube_static", deck) is None
+    for ext, text in ((".inp", deck), (".dat", ""), (".frd", ""), (".log", " Job finished\n")):
+        (tmp_path / f"tube_static{ext}").write_text(text)
+    assert _kept_run(tmp_path, "tube_static", deck) == ""
+    assert _kept_run(tmp_path, "tube_static", deck + "*STEP\n") is None
+    (tmp_path / "tube_static.log").write_text(" *ERROR: increment size smaller than minimum\n best solution\n")
+    assert _kept_run(tmp_path, "tube_static", deck).startswith("*ERROR: increment size smaller than minimum")
+    (tmp_path / "tube_static.log").write_text(" still running\n")
+    assert _kept_run(tmp_path, "tube_static", deck) is None

@@ -223,15 +223,21 @@ def observe_layout(lay: FELayout, U: np.ndarray, disp: np.ndarray, force: np.nda
                               dist)
 
 
-def _same_run(folder: Path, job: str, deck: str) -> bool:
-    """``folder`` holds a finished, successful ccx run of exactly ``deck``."""
+def _kept_run(folder: Path, job: str, deck: str) -> str | None:
+    """A kept ccx run of exactly ``deck`` in ``folder``: ``None`` if there is none (or its deck
+    differs), ``""`` if it finished, else ccx's failure message — a run ccx stopped (a limit point of
+    the static step, "increment size smaller than minimum") keeps its converged increments, which
+    are read as after a fresh failure."""
     from kiriskin.fe.runner import failure
 
     paths = [folder / f"{job}{ext}" for ext in (".inp", ".dat", ".frd", ".log")]
     if not all(p.exists() for p in paths) or paths[0].read_text(encoding="ascii", errors="replace") != deck:
-        return False
+        return None
     text = paths[3].read_text(errors="replace")
-    return "Job finished" in text and failure(text, 0) is None
+    why = failure(text, 0)
+    if why is not None:
+        return why
+    return "" if "Job finished" in text else None
 
 
 def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displacement: float | None = None,
@@ -247,8 +253,10 @@ def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displace
     ``u_left`` moves the left grip too (a rigid translation check); ``nlgeom``, ``planar``,
     ``grow_iterations`` (let ccx grow its increments: the 5 × 4 tube went 2.5 times as far in
     30 min with 6, ``docs/fe.md``): see :func:`layout_deck`; ``timeout`` (s) stops a ccx run (what converged is kept). ``reuse``: when
-    ``folder`` already holds a completed run of the very same deck (identical ``.inp`` text, its
-    ``.dat`` and ``.frd``, a log without failure), read it instead of running ccx again. ``layout_options`` go to
+    ``folder`` already holds a run of the very same deck (identical ``.inp`` text, its ``.dat``,
+    ``.frd`` and log), read it instead of running ccx again: a finished one as it is, one ccx
+    stopped (the log's ``*ERROR``) up to its last converged increment, with the failure in the
+    message, as a fresh run that failed so would be. ``layout_options`` go to
     :func:`kiriskin.fe.layout.build_layout`.
     """
     from kiriskin.sim.analysis import closed_form, default_theta_end
@@ -284,9 +292,12 @@ def run_layout(design, layout: str = "tube", n: int = 5, m: int = 4, *, displace
             job = f"{layout}_{proc}"
             deck = layout_deck(lay, displacement, procedure=proc, n_increments=n_increments, u_left=u_left,
                                nlgeom=nlgeom, planar=planar, grow_iterations=grow_iterations)
-            if reuse and _same_run(folder, job, deck):
+            kept = _kept_run(folder, job, deck) if reuse else None
+            if kept is not None:  # reuse: a finished run, or one ccx stopped, read as it ended
                 log.info("reusing the ccx results of %s in %s", job, folder)
-                failed = None
+                failed = None if kept == "" else CalculixError(kept)
+                if failed is not None:
+                    message = f"{proc} run failed: {kept} (kept run reused)"
                 break
             try:
                 run(deck, folder, job=job, threads=threads, progress=progress, timeout=timeout)
