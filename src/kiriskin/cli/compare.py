@@ -48,18 +48,19 @@ def run(args) -> int:
     from kiriskin.fe.compare import compare_cell, plot_cell, table_rows
     from kiriskin.fileio import atomic_open
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     from kiriskin.errors import bad_value
 
+    # the options first: a refused run creates no folder
     if args.threads < 1:
         raise bad_value("--threads", ">= 1", args.threads)
-    if args.tube:
-        if args.mass_scale != 1.0:
-            raise bad_value("--mass-scale", "absent for --tube (cells only)", args.mass_scale)
-        return _tube(args, out)
-    if args.grow_iterations is not None:
+    if args.tube and args.mass_scale != 1.0:
+        raise bad_value("--mass-scale", "absent for --tube (cells only)", args.mass_scale)
+    if args.cell and args.grow_iterations is not None:
         raise bad_value("--grow-iterations", "absent for --cell (tubes only)", args.grow_iterations)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if args.tube:
+        return _tube(args, out)
     rows = []
     for d in designio.load(args.design):
         keep = None if args.keep is None else Path(args.keep) / d.label()

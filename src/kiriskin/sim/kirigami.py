@@ -275,19 +275,20 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
     pl = _place(topo, d, cell_geometry(d), preset)
     seed_strain, lat_ref = _seed(pl, d, seed, imperfection)
     bands: list[int] = []
+    circumference = 2 * m * d.Ly  # of a tube: its pattern's period around it
     if spec is not None and spec.end_strip > 0:  # the uncut substrate strips, elastic (Specimen)
         specimen_.stretch_end_strips(pl, spec.end_strip, preset.substrate)
     if spec is not None and spec.tape_band > 0:  # a band of bare substrate at every panel edge
-        bands = specimen_.add_tape_bands(pl, spec.tape_band, preset.substrate, period=2 * m * d.Ly)
+        bands = specimen_.add_tape_bands(pl, spec.tape_band, preset.substrate, period=circumference)
     mesh = None
     if subdivide > 1:  # every panel and flap a plate mesh, conforming across the fold lines
         # a tube's pattern is periodic around it: seam polygons are meshed across the seam
-        period = (1, 2 * m * d.Ly) if layout == "tube" else None
+        period = (1, circumference) if layout == "tube" else None
         mesh = subdivide_polygons(pl.X, pl.polys, subdivide, period=period)
     X = pl.X if mesh is None else mesh.nodes
     normals = np.tile([0.0, 0.0, 1.0], (len(X), 1))
     if layout == "tube":
-        tube = _tube_map(2 * m, d.Ly, -d.Ly) if section == "polygon" else _cylinder_map(2 * m * d.Ly, -d.Ly)
+        tube = _tube_map(2 * m, d.Ly, -d.Ly) if section == "polygon" else _cylinder_map(circumference, -d.Ly)
         X, normals = tube(X)
         pl.flat = tube(pl.flat)[0]
     if noise:  # random out-of-plane imperfection (a fabricated sheet is never perfect)

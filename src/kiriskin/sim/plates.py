@@ -71,15 +71,25 @@ def _grid(r: int) -> tuple[np.ndarray, np.ndarray]:
     return ij, np.array(tris, np.int64)
 
 
+def minimum_image(d, length: float) -> np.ndarray:
+    """Differences ``d`` along a periodic coordinate of period ``length`` as their minimum image,
+    in ``[-length/2, length/2)``: how far apart two points of a tube's flat pattern are around it.
+
+    >>> minimum_image(np.array([190.0, -5.0, 101.0]), 200.0).tolist()
+    [-10.0, -5.0, -99.0]
+    """
+    return np.mod(np.asarray(d, dtype=float) + 0.5 * length, length) - 0.5 * length
+
+
 def _minimum_image(period):
-    """``d -> d`` with the ``period = (axis, length)`` component taken as its minimum image."""
+    """``d -> d`` with the ``period = (axis, length)`` component taken as its :func:`minimum_image`."""
     if period is None:
         return lambda d: d
     axis, length = period
 
     def f(d: np.ndarray) -> np.ndarray:
         d = np.array(d, dtype=float)
-        d[..., axis] -= length * np.round(d[..., axis] / length)
+        d[..., axis] = minimum_image(d[..., axis], length)
         return d
 
     return f

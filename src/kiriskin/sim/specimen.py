@@ -24,6 +24,7 @@ import numpy as np
 
 from kiriskin.errors import bad_value
 from kiriskin.sim.model import FOLD, Model
+from kiriskin.sim.plates import minimum_image
 
 #: Relative tolerance (of the cell size) of "on the same line" in the flat placement.
 LINE_TOL: float = 1e-9
@@ -134,7 +135,7 @@ def add_tape_bands(pl, width: float, substrate: float, period: float | None = No
         poly = np.asarray(pl.polys[pi], np.int64)
         P = pl.flat[poly, :2].copy()
         if period:  # a tube closes on itself without image nodes: unwrap y around the first vertex
-            P[:, 1] = P[0, 1] + np.mod(P[:, 1] - P[0, 1] + 0.5 * period, period) - 0.5 * period
+            P[:, 1] = P[0, 1] + minimum_image(P[:, 1] - P[0, 1], period)
         inner = _inward_offset(P, band_width(P, width))
         e0 = np.roll(P, -1, axis=0) - P
         e1 = np.roll(inner, -1, axis=0) - inner
