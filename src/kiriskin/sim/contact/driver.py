@@ -4,7 +4,8 @@ A run is a list of :class:`Step`; each moves some node dofs by a total ``Δ`` (h
 and translates the rigid surface by ``surface_move``, in ``increments`` equal increments. The
 loads and prescribed values of the boundary conditions (``bcs``: :mod:`kiriskin.sim.bc` objects)
 are applied in the first step and held. ``z0`` is the nodal displacement at the start (an opened
-tube): supports hold it, moves and prescribed values add to it.
+tube): supports hold it, moves and prescribed values add to it, and where a tie's nodes had moved
+apart in it they keep that distance (a rigid tie with an offset).
 
 The history has one record per converged increment, and one more (with the same increment
 number and its fractional time) for the last equilibrium reached by cut sub-increments before a
@@ -172,7 +173,7 @@ class ContactHistory:
                     "surface_offset", "max_penetration", "dissipation", "energy", "kinetic", "iterations",
                     "dynamic"):
             setattr(self, key, np.asarray(getattr(self, key)))
-        self.slip_events = slip_events(self.time, self.tangential_N, self.sliding, slip_drop)
+        self.slip_events = slip_events(self.time, self.tangential_N, self.sliding, slip_drop, self.step)
         return self
 
 
@@ -187,21 +188,44 @@ def slip_threshold(force) -> float:
     return SLIP_DROP_FRACTION * float(T.max()) if T.size else 0.0
 
 
-def slip_events(time, tangential, sliding, slip_drop: float | None = None) -> list:
+def slip_events(time, tangential, sliding, slip_drop: float | None = None, segment=None) -> list:
     """Slip events ``[(time, drop_N, nodes)]`` of a history: falls of the force ``|tangential|``
     (n, 3) — or of any force signal — from a peak, while nodes that were stuck since the last trough
-    slip; ``time`` is the peak's, ``nodes`` those nodes (see the module docstring)."""
+    slip; ``time`` is the peak's, ``nodes`` those nodes (see the module docstring). ``segment`` (per
+    record, e.g. the step): each run of equal segments is searched on its own, so no fall crosses a
+    stroke's reversal (the elastic unloading there is not a slip, nor merged with the slip before it).
+
+    >>> import numpy as np
+    >>> T, sl = np.array([0.0, 1.0, 2.0, 2.0, 1.0, 0.0]), [[], [], [], [0], [], []]
+    >>> [round(e[1], 3) for e in slip_events(np.arange(6.0), T, sl, 0.1)]
+    [2.0]
+    >>> slip_events(np.arange(6.0), T, sl, 0.1, segment=[1, 1, 1, 1, 2, 2])  # the fall is the reversal's
+    []
+    """
     F = np.asarray(tangential, float).reshape(len(time), -1)
     T = np.linalg.norm(F, axis=1) if F.shape[1] > 1 else np.abs(F[:, 0])
     thr = slip_threshold(T) if slip_drop is None else float(slip_drop)
     sliding = [np.asarray(s, np.int64) for s in sliding]
+    if segment is None:
+        bounds = [0, len(T)]
+    else:
+        seg = np.asarray(segment).reshape(-1)
+        bounds = [0, *(np.flatnonzero(seg[1:] != seg[:-1]) + 1).tolist(), len(T)]
     events = []
-    trough = 0
-    i = 1
-    while i < len(T):
-        if T[i] < T[i - 1] and (i == 1 or T[i - 1] >= T[i - 2]):
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        events += _falls(time, T, sliding, thr, a, b)
+    return events
+
+
+def _falls(time, T, sliding, thr: float, a: int, b: int) -> list:
+    """The slip events of :func:`slip_events` among the records ``a .. b-1``."""
+    events = []
+    trough = a
+    i = a + 1
+    while i < b:
+        if T[i] < T[i - 1] and (i == a + 1 or T[i - 1] >= T[i - 2]):
             j = i
-            while j + 1 < len(T) and T[j + 1] < T[j]:
+            while j + 1 < b and T[j + 1] < T[j]:
                 j += 1
             slipped = np.unique(np.concatenate(sliding[i - 1:j + 1]))
             stuck = np.zeros(len(slipped), bool)  # stuck at some increment since the last trough
