@@ -236,7 +236,8 @@ def test_faster_solver_equals_the_previous_one(monkeypatch, drop_after):
 @pytest.mark.parametrize("extra, flag", [(["--gap", "33"], "--gap"), (["--stroke", "5"], "--stroke"),
                                          (["--roughness", "0"], "--roughness"), (["--seed", "3"], "--seed"),
                                          (["--facing", "face"], "--facing"), (["--png", "x.png"], "--png"),
-                                         (["--kinetic-persists"], "--kinetic-persists"), (["--first", "down"], "--first")])
+                                         (["--kinetic-persists"], "--kinetic-persists"), (["--first", "down"], "--first"),
+                                         (["--rod-stiffness", "2"], "--rod-stiffness")])
 def test_strip_refuses_the_tube_options_it_would_ignore(extra, flag, capsys):
     """``--strip`` is one cell on a flat foam in steady sliding: a tube option given with it has no
     effect, so it is refused by name before anything runs (it was silently ignored). With ``--ensemble``

@@ -3,7 +3,7 @@
 ::
 
     kiriskin friction AN [--open 20] [--gap MM] [--facing corner|face] [--stroke 30] [--cycles 1]
-                         [--first up|down] [--kinetic-persists]
+                         [--first up|down] [--kinetic-persists] [--rod-stiffness N_PER_MM]
                          [--mu 0.4] [--mu-kinetic 0.3] [--foam-modulus 0.25] [--foam-thickness 6]
                          [--foam linear|crushable|CURVE.csv] [--foam-plateau 0.03]
                          [--roughness 0.15] [--correlation 1.0] [--seed 0] [--increments-per-mm 8]
@@ -55,6 +55,9 @@ def register(sub) -> None:
     p.add_argument("--first", choices=("up", "down"), default=None,
                    help="tube: the first stroke of each cycle (default up); the mirrored design dragged down first "
                         "is the design dragged up first, reflected")
+    p.add_argument("--rod-stiffness", type=float, default=None, metavar="N_PER_MM",
+                   help="tube: the machine's compliance along the drag, N/mm (rod, load cell, crosshead): the tube "
+                        "sticks and slips as a spring-held tube does (default: a rigid rod)")
     p.add_argument("--mu", type=float, default=None, help=f"static friction coefficient (default {P.MU_STATIC:g})")
     p.add_argument("--mu-kinetic", type=float, default=None,
                    help=f"kinetic friction coefficient (default {P.MU_KINETIC:g})")
@@ -132,7 +135,7 @@ def _progress(args, name: str = "design"):
 
 #: Options of the tube's drag only (the strip is one cell on a flat foam in steady sliding): (flag, dest).
 TUBE_ONLY = (("--gap", "gap_mm"), ("--facing", "facing"), ("--stroke", "stroke_mm"), ("--cycles", "cycles"),
-             ("--first", "first"), ("--kinetic-persists", "kinetic_persists"),
+             ("--first", "first"), ("--kinetic-persists", "kinetic_persists"), ("--rod-stiffness", "rod_stiffness"),
              ("--roughness", "roughness_rms"), ("--correlation", "roughness_correlation"), ("--seed", "seed"),
              ("--increments-per-mm", "increments_per_mm"), ("--csv", "csv"), ("--png", "png"))
 #: Options of the strip only.
@@ -186,7 +189,7 @@ def run(args) -> int:
     given = {k: getattr(args, k) for k in ("open_mm", "mu", "mu_kinetic", "foam_modulus", "foam_thickness", "gap_mm",
                                            "facing", "stroke_mm", "cycles", "first", "kinetic_persists",
                                            "roughness_rms", "roughness_correlation", "seed", "increments_per_mm",
-                                           "foam", "foam_plateau")}
+                                           "foam", "foam_plateau", "rod_stiffness")}
     if args.ensemble is not None:
         given.pop("seed")  # the ensemble's
     setup = DragSetup(**{k: v for k, v in given.items() if v is not None})

@@ -98,8 +98,6 @@ INCREMENTS_PER_CORRELATION: float = 8.0
 MAX_INCREMENT_MM: float = 0.125
 
 
-
-
 def default_increments_per_mm(correlation_mm: float) -> float:
     """Drag increments per mm: the correlation length over :data:`INCREMENTS_PER_CORRELATION`, at
     most :data:`MAX_INCREMENT_MM` each.
@@ -136,7 +134,9 @@ class DragSetup:
     the random foam profile (``roughness_rms=0``: a flat foam); ``seed`` its realisation;
     ``increments_per_mm`` the quasi-static step density of the drag (``None``:
     :func:`default_increments_per_mm`); ``kinetic_persists`` the friction law of the drag's increments
-    (the module docstring).
+    (the module docstring); ``rod_stiffness`` the machine's compliance in the drag direction (N/mm: the
+    rod, load cell and crosshead between the drive and the tube, :func:`kiriskin.friction.tube.rod_spring`;
+    ``None``: a rigid rod).
     """
 
     open_mm: float = OPEN_MM
@@ -158,6 +158,7 @@ class DragSetup:
     kinetic_persists: bool = False
     increments_per_mm: float | None = None
     rate_mm_s: float = RATE_MM_S
+    rod_stiffness: float | None = None
 
     def __post_init__(self) -> None:
         _positive("open_mm", self.open_mm, allow_zero=True)
@@ -191,6 +192,8 @@ class DragSetup:
         if self.increments_per_mm is not None:
             _positive("increments_per_mm", self.increments_per_mm)
         _positive("rate_mm_s", self.rate_mm_s)
+        if self.rod_stiffness is not None:
+            _positive("rod_stiffness", self.rod_stiffness)
 
     @property
     def per_mm(self) -> float:

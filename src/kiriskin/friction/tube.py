@@ -240,6 +240,46 @@ def counter_surface(km, setup: DragSetup, x_open: np.ndarray):
     return surf, start * u, gap, reach
 
 
+#: Length (mm) of the bar that stands for the machine's compliance (:func:`rod_spring`): long, so that
+#: a rod travel of a few mm is a strain of a few 1e-3 and the bar's law is linear to 0.1 %.
+ROD_SPRING_LENGTH: float = 1000.0
+
+
+def rod_spring(km, stiffness: float | None, *, density: float):
+    """The tube's model, boundary conditions and lumped masses for the drag, with the rod rigid
+    (``stiffness`` None: both caps held along x, as the rod holds the opening) or compliant: the two
+    caps move together along x (the rod holds their distance, a :class:`~kiriskin.sim.bc.RigidTie`)
+    and are held by a spring of ``stiffness`` N/mm to the fixed drive — one bar of
+    :data:`ROD_SPRING_LENGTH` along the axis to a new, fully supported node (the last), its area chosen
+    so that ``E A / L`` is the stiffness. The rod force is then the spring's, the reaction at that
+    node. Returns ``(model, bcs, mass)``; ``mass`` the panels' lumped masses (the drive node gets the
+    mean: it never moves)."""
+    from kiriskin.sim import bc as B
+    from kiriskin.sim.contact.dynamics import lumped_mass
+
+    caps = km.ref_nodes
+    m0 = km.model
+    mass = lumped_mass(m0, density)
+    if stiffness is None:
+        return m0, tuple(km.bcs) + (B.Support(np.array([caps[1]]), "x"),), mass
+    bcs = []
+    for b in km.bcs:  # the caps' own supports: the first cap loses x, the second follows the first
+        if isinstance(b, B.Support) and np.array_equal(np.atleast_1d(b.nodes), [caps[0]]):
+            bcs.append(B.Support(np.array([caps[0]]), "".join(c for c in b.dofs if c != "x")))
+        elif isinstance(b, B.Support) and np.array_equal(np.atleast_1d(b.nodes), [caps[1]]):
+            continue
+        else:
+            bcs.append(b)
+    drive = m0.n_nodes
+    E = float(np.median(m0.bar_modulus))
+    model = m0.with_(nodes=np.vstack([m0.nodes, m0.nodes[caps[0]] - (ROD_SPRING_LENGTH, 0.0, 0.0)]),
+                     bars=np.vstack([m0.bars, [[drive, caps[0]]]]),
+                     bar_area=np.r_[m0.bar_area, float(stiffness) * ROD_SPRING_LENGTH / E],
+                     bar_modulus=np.r_[m0.bar_modulus, E], bar_group=np.r_[m0.bar_group, 0])
+    bcs += [B.RigidTie(np.array([caps[1]]), caps[0]), B.Support(np.array([drive]))]
+    return model, tuple(bcs), np.r_[mass, mass.mean()]
+
+
 def tip_owner(n_nodes: int, tips: np.ndarray, tip_type: np.ndarray) -> np.ndarray:
     """Per node: the hinge type of the pop-up whose tip it is (1–4), 0 for every other node."""
     own = np.zeros(n_nodes, np.int64)
@@ -270,7 +310,6 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
     drag starts from the last converged opening and ``opened`` is False, with the reason in
     ``message``.
     """
-    from kiriskin.sim import bc as B
     from kiriskin.sim.analysis import run_tube
     from kiriskin.sim.contact import CONTACT, Contact, Inertia, Step, run_steps, tributary_area
 
@@ -296,8 +335,8 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
     foam = setup.foundation()
     contact = Contact(surface=surf, nodes=nodes, mu=setup.mu, mu_kinetic=setup.mu_k, foundation=foam,
                       area=area[nodes], tangential_ratio=TANGENTIAL_RATIO, kinetic_persists=setup.kinetic_persists)
-    caps = km.ref_nodes
-    bcs = tuple(km.bcs) + (B.Support(np.array([caps[1]]), "x"),)  # the rod holds the opening
+    model, bcs, mass = rod_spring(km, setup.rod_stiffness, density=preset.material.density)
+    z_open = np.r_[z_open, np.zeros(3 * (model.n_nodes - n))]
     n_stroke = setup.stroke_increments
     # the foam starts clear of the skin (offset ``start`` outward) and is pressed to its gap
     steps = [Step(surface_move=tuple(-start), increments=APPROACH_INCREMENTS)]
@@ -313,8 +352,8 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
 
     contact_start = _shifted(contact, start)
     stepping = CONTACT.with_(max_iter=DRAG_MAX_ITER, max_move=DRAG_MAX_JUMP, damping=DRAG_DAMPING)
-    h = run_steps(km.model, bcs, steps, contact=contact_start, z0=z_open, progress=tick, stepping=stepping,
-                  inertia=Inertia(density=preset.material.density))
+    h = run_steps(model, bcs, steps, contact=contact_start, z0=z_open, progress=tick, stepping=stepping,
+                  inertia=Inertia(density=preset.material.density, mass=mass))
     if not h.completed:
         message = (message + "; " if message else "") + h.message
         log.warning(h.message)
@@ -371,7 +410,7 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
         snaps[label] = {"stick": km.model.nodes + h.z[i_stick][: 3 * n].reshape(n, 3),
                         "slip": km.model.nodes + h.z[i_slip][: 3 * n].reshape(n, 3)}
     compression = float(np.max(np.asarray(h.max_penetration, float)[sel]))  # the penetration: the compression
-    ledger = energy_ledger(h, np.r_[sel[0] - 1, sel], km.model, contact_start)
+    ledger = energy_ledger(h, np.r_[sel[0] - 1, sel], model, contact_start)
     return TubePrediction(design, setup, float(gap), open_mm, opened, time_s, travel[sel], rx[sel],
                           h.normal_N[sel], direction, cycle, events, share, snaps, km, contact_start.surface, message,
                           friction_x[sel], tuple(jumps), popped, compression,

@@ -57,6 +57,9 @@ _AXIS = {"x": 0, "y": 1, "z": 2, 0: 0, 1: 1, 2: 2}
 MAX_MOVE: float = 0.25
 #: Default largest nodal move of a quasi-static increment, in median bar lengths (see the module docstring).
 JUMP_FRACTION: float = 0.05
+#: Relative size (to ``max |z0|``) below which the part of ``z0`` the constraints cannot express is
+#: round-off of the least-squares unknowns, not an offset the run keeps (:class:`_System`).
+Z0_OFFSET_TOL: float = 1e-9
 #: Tangential penalty factor of the frequency estimate of a dynamic crossing (friction let go).
 FREE_SLIP: float = 1e-9
 #: Candidate margin of rough surfaces, in largest Newton moves (``MAX_MOVE`` median bars).
@@ -307,6 +310,11 @@ class _System:
             self.q0 = np.atleast_1d(self.q0)
         self.zp0 = np.zeros(d.n_z)
         self.zp0[constrained] = z0[constrained]
+        # what the ties cannot express stays a constant offset: a tie whose slave and reference had
+        # moved apart in z0 (the caps of an opened tube tied as one rod) keeps their distance
+        off = z0 - self.Tu @ self.q0 if d.n_free else z0
+        apart = np.abs(off) > Z0_OFFSET_TOL * max(1.0, float(np.max(np.abs(z0), initial=0.0)))
+        self.zp0[: nu][apart] = off[apart]
         self.setup = contact.setup(model) if contact is not None else None
         self.contact_scatter = None
         L = np.linalg.norm(model.nodes[model.bars[:, 1]] - model.nodes[model.bars[:, 0]], axis=1)
