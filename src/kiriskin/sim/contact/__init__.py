@@ -4,6 +4,7 @@ One module per concept::
 
     surfaces     Plane, RoughPlane with SinusoidalProfile / RandomProfile: gap, normal, curvature
     foundation   Winkler layer (the paper's foam), crushable and tabulated foams, tributary areas
+    quadrature   contact points on the facets (Contact(subdivisions=s)): faces and edges, not only nodes
     law          Contact parameters; penalty / augmented Lagrangian normal contact, Coulomb
                  friction by return mapping, consistent (unsymmetric) tangent
     dynamics     HHT-α parameters, lumped mass, the dynamic crossing of instabilities

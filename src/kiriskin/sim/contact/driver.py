@@ -323,8 +323,11 @@ class _System:
         if self.setup is not None:
             # a node cannot cross the margin in one Newton correction (at most max_move) unseen
             self.setup = replace(self.setup, margin=CANDIDATE_MARGIN * self.max_move)
-            cd = (3 * self.setup.nodes[:, None] + np.arange(3)).ravel()
-            self.Tc = sp.csr_matrix(self.Tu[cd])
+            if self.setup.W is None:
+                cd = (3 * self.setup.nodes[:, None] + np.arange(3)).ravel()
+                self.Tc = sp.csr_matrix(self.Tu[cd])
+            else:  # facet points: their dofs interpolate the nodes'
+                self.Tc = sp.csr_matrix(sp.kron(self.setup.W, sp.identity(3, format="csr")) @ self.Tu)
             self.contact_scatter = _contact_scatter(self.Tc, self.problem.reduced)
         self.floors = None
         # independent blocks (unconnected models solved together): the step limit acts per block
@@ -364,12 +367,12 @@ class _System:
             c = ev.contact
             out = ~c.active & (c.gap < self.setup.margin)  # farther ones cannot reach the surface in one move
             if np.any(out):
-                nodes = self.setup.nodes[out]
-                x = (self.model.nodes + ev.z[: self.nu].reshape(-1, 3))[nodes]
-                _, G, _ = self.setup.contact.surface.gap(x, ev.offset)
-                dg = np.sum(G * du.reshape(-1, 3)[nodes], axis=1)
+                cs = self.setup
+                x = cs.points(self.model.nodes + ev.z[: self.nu].reshape(-1, 3))[out]
+                _, G, _ = cs.contact.surface.gap(x, ev.offset)
+                dg = np.sum(G * cs.points(du.reshape(-1, 3))[out], axis=1)
                 floor = -CONTACT_LANDING * self.max_move
-                b = node_block[nodes]
+                b = node_block[cs.anchor_nodes[out]]
                 need = (c.gap[out] + s[b] * dg < floor) & (dg < 0)
                 if np.any(need):
                     land = np.full(nb, np.inf)
@@ -393,11 +396,9 @@ class _System:
         resp = None
         unsym = False
         if self.setup is not None:
-            x = (self.model.nodes + u.reshape(-1, 3))[self.setup.nodes]
+            x = self.setup.points(self.model.nodes + u.reshape(-1, 3))
             resp = respond(self.setup, x, off, state, tangent=tangent, stick=stick)
-            fcn = np.zeros((self.model.n_nodes, 3))
-            np.add.at(fcn, self.setup.nodes, resp.force)
-            fc[: self.nu] = fcn.ravel()
+            fc[: self.nu] = self.setup.to_nodes(resp.force, self.model.n_nodes).ravel()
             unsym = bool(np.any(resp.active))
         R = self.TT @ (ext + fc - fz)
         K = None
@@ -434,11 +435,11 @@ class _System:
         out = self.problem.assembler.matvec(ev.kb, ev.kh, dz_u)
         if ev.contact is not None and np.any(ev.contact.active):
             ia = np.flatnonzero(ev.contact.active)
-            nodes = self.setup.nodes[ia]
-            rel = dz_u.reshape(-1, 3)[nodes] - np.asarray(doff, float)
-            kv = np.einsum("nij,nj->ni", ev.contact.K, rel)
-            o3 = out.reshape(-1, 3)
-            np.add.at(o3, nodes, kv)
+            cs = self.setup
+            rel = cs.points(dz_u.reshape(-1, 3))[ia] - np.asarray(doff, float)
+            kv = np.zeros((cs.n, 3))
+            kv[ia] = np.einsum("nij,nj->ni", ev.contact.K, rel)
+            out = out + cs.to_nodes(kv, self.model.n_nodes).ravel()
         return out
 
     def reactions(self, ev: _Eval, lam: float) -> np.ndarray:
@@ -841,7 +842,7 @@ def _commit(sy, cur: _Cursor, ev: _Eval, *, at_rest: bool) -> _Cursor:
     cur.ev = ev
     cur.q = ev.q
     if sy.setup is not None:
-        x = (sy.model.nodes + ev.z[: sy.nu].reshape(-1, 3))[sy.setup.nodes]
+        x = sy.setup.points(sy.model.nodes + ev.z[: sy.nu].reshape(-1, 3))
         cur.state, diss = commit(sy.setup, x, cur.off, cur.state, ev.contact, at_rest=at_rest)
         cur.dissipation += float(diss.sum())
     cur.ke = 0.0 if at_rest else cur.ke

@@ -64,7 +64,11 @@ class Contact:
     the penalty, or a nonlinear foam (:class:`~kiriskin.sim.contact.foundation.CrushableFoam`,
     :class:`~kiriskin.sim.contact.foundation.TabulatedFoam`), whose force ``A_i σ(δ/t)`` replaces
     the penalty law (its initial stiffness ``E A_i / t`` sets the tangential penalty); ``area``: the
-    tributary areas in mm², scalar or per contact node; ``None``: from the model's panels.
+    tributary areas in mm², scalar or per contact node; ``None``: from the model's panels;
+    ``subdivisions``: 1, contact at the nodes; ``s > 1``, at the points of a lattice of ``s``
+    subdivisions per edge on every facet of the model (:mod:`kiriskin.sim.contact.quadrature`: the
+    foam's pressure integrated over the facets and their edges; the facets whose nodes are all in
+    ``nodes``; the areas are the lattice's, so ``area`` must be ``None``).
     """
 
     surface: Plane | RoughPlane
@@ -86,6 +90,7 @@ class Contact:
     #: surface (the friction drag); ``False``: every quasi-static increment starts at rest (static friction
     #: tests every node), so a spring-dragged block slips, stops and reloads: a saw-tooth
     kinetic_persists: bool = False
+    subdivisions: int = 1
 
     def __post_init__(self) -> None:
         if not isinstance(self.surface, (Plane, RoughPlane)):
@@ -113,6 +118,14 @@ class Contact:
                             "compression)", self.method)
         if isinstance(self.nodes, str) and self.nodes != "all":
             raise bad_value("nodes", "node indices or 'all'", self.nodes)
+        from kiriskin.sim.contact.quadrature import MAX_SUBDIVISIONS
+
+        sd = self.subdivisions
+        if isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or not 1 <= sd <= MAX_SUBDIVISIONS:
+            raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", sd)
+        if sd > 1 and self.area is not None:
+            raise bad_value("area", "None with subdivisions > 1 (the facet points' areas are the lattice's)",
+                            "given")
 
     def setup(self, model) -> "ContactSetup":
         """Resolve the nodes and the per-node penalties on ``model``."""
@@ -121,6 +134,8 @@ class Contact:
                else np.unique(np.asarray(self.nodes, dtype=np.int64).reshape(-1)))
         if idx.size and (idx.min() < 0 or idx.max() >= n):
             raise bad_value("Contact.nodes", f"node indices in [0, {n})", (int(idx.min()), int(idx.max())))
+        if self.subdivisions > 1:
+            return self._facet_setup(model, idx)
         area = None
         if self.foundation is not None:
             area = tributary_area(model)[idx] if self.area is None else np.broadcast_to(
@@ -133,6 +148,27 @@ class Contact:
         kt = (kappa * self.tangential_ratio if self.tangential_penalty is None
               else np.full(len(idx), float(self.tangential_penalty)))
         return ContactSetup(self, idx, kappa, kt, area=area)
+
+    def _facet_setup(self, model, idx: np.ndarray) -> "ContactSetup":
+        from kiriskin.sim.contact.quadrature import facet_points
+
+        fp = facet_points(model, self.subdivisions)
+        inside = np.zeros(model.n_nodes, bool)
+        inside[idx] = True
+        W = fp.W.tocsr()
+        # a point whose nodes are all contact nodes (a facet of contact nodes)
+        keep = np.flatnonzero(np.minimum.reduceat(inside[W.indices].astype(np.int64), W.indptr[:-1]) > 0)
+        W = W[keep]
+        area = fp.area[keep]
+        ids = fp.ids(model.n_nodes)[keep]
+        if self.foundation is not None:
+            kappa = self.foundation.stiffness(area)
+        else:
+            kappa = np.full(len(keep), default_penalty(model) if self.penalty is None else float(self.penalty))
+            area = None
+        kt = (kappa * self.tangential_ratio if self.tangential_penalty is None
+              else np.full(len(keep), float(self.tangential_penalty)))
+        return ContactSetup(self, ids, kappa, kt, area=area, W=W)
 
 
 def default_penalty(model) -> float:
@@ -155,6 +191,27 @@ class ContactSetup:
     kt: np.ndarray
     margin: float = np.inf  # mm: a rough surface's profile is evaluated only this close to its bound
     area: np.ndarray | None = None
+    #: (n, N) interpolation of the contact points from the nodes (``Contact.subdivisions > 1``; ``nodes``
+    #: are then the points' ids: a node's index, or ``N + k`` for a point between nodes); ``None``: the
+    #: contact points are the nodes ``nodes``
+    W: object = None
+
+    def points(self, X: np.ndarray) -> np.ndarray:
+        """The contact points' values (n, 3) of a nodal field ``X`` (N, 3): positions, displacements."""
+        return X[self.nodes] if self.W is None else self.W @ X
+
+    def to_nodes(self, f: np.ndarray, n_nodes: int) -> np.ndarray:
+        """Point forces ``f`` (n, 3) as nodal forces (N, 3) (``Wᵀ f``)."""
+        if self.W is None:
+            out = np.zeros((n_nodes, 3))
+            np.add.at(out, self.nodes, f)
+            return out
+        return np.asarray(self.W.T @ f)
+
+    @property
+    def anchor_nodes(self) -> np.ndarray:
+        """Per contact point: a node it moves with (the node itself, or the first of its facet's)."""
+        return self.nodes if self.W is None else self.W.indices[self.W.indptr[:-1]]
 
     @property
     def nonlinear(self) -> bool:
@@ -168,7 +225,7 @@ class ContactSetup:
 
     def initial_state(self, x: np.ndarray, offset) -> "ContactState":
         """State at positions ``x`` (N, 3) of all nodes: anchors where the nodes are, at rest."""
-        y = x[self.nodes] - np.asarray(offset, float)
+        y = self.points(x) - np.asarray(offset, float)
         return ContactState(y.copy(), np.zeros(self.n, bool), np.zeros(self.n))
 
 
