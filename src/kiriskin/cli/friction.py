@@ -106,6 +106,7 @@ def register(sub) -> None:
                         "ridges, the simulator's default with panels, docs/friction.md)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    _add_medium_options(p)
     p.set_defaults(func=run)
 
 
@@ -179,6 +180,8 @@ def run(args) -> int:
     from kiriskin.designio import load
     from kiriskin.friction.params import DragSetup
 
+    if _is_sand(args):
+        return _run_sand(args)
     _refuse_ineffective(args)
     designs = tuple(d for spec in args.design for d in load(spec))
     # every option left at None takes DragSetup's default (the contact options' None also tells an
@@ -334,3 +337,84 @@ def _run_ensemble(args, designs, setup) -> int:
     if written:
         print("wrote " + ", ".join(str(w) for w in written))
     return 0
+
+
+# ---------------------------------------------------------------- medium: foam | sand (docs/sand.md)
+#: Options of the sand medium only: (flag, dest).
+SAND_ONLY = (("--depth", "depth_mm"), ("--zeta", "zeta"))
+#: Options that keep their meaning with ``--medium sand``: the opening, the output, the progress.
+SAND_TAKES = ("design", "open_mm", "json", "quiet", "medium", "depth_mm", "zeta")
+
+
+def _add_medium_options(p) -> None:
+    from kiriskin.friction import sand as S
+
+    p.add_argument("--medium", choices=("foam", "sand"), default="foam",
+                   help="what the skin is dragged through: foam (the paper's drag test, the default) or sand (the "
+                        "tube buried with its axis at --depth, granular resistive force theory; docs/sand.md)")
+    p.add_argument("--depth", type=float, default=None, dest="depth_mm",
+                   help=f"--medium sand: depth of the tube's axis below the sand's surface, mm (default "
+                        f"{S.DEPTH_MM:g}; more than the opened tube's outer radius)")
+    p.add_argument("--zeta", type=float, default=None,
+                   help=f"--medium sand: the sand's RFT scale zeta, N/cm^3 (default {S.ZETA:g})")
+
+
+def _is_sand(args) -> bool:
+    """``--medium sand``; the sand's own options are refused with the foam."""
+    from kiriskin.errors import DesignError
+
+    if args.medium == "sand":
+        return True
+    given = [flag for flag, dest in SAND_ONLY if getattr(args, dest) is not None]
+    if given:
+        raise DesignError(f"{', '.join(given)} apply to --medium sand only: add --medium sand or drop them")
+    return False
+
+
+def _run_sand(args) -> int:
+    """``--medium sand``: each design's buried tube dragged up and down (:func:`~kiriskin.friction.sand.predict_sand`)."""
+    from kiriskin.designio import load
+    from kiriskin.errors import DesignError
+    from kiriskin.friction.medium import medium_from_name
+    from kiriskin.friction.params import OPEN_MM
+    from kiriskin.friction.sand import predict_sand
+
+    given = [flag for dest, (flag, default) in _options().items()
+             if dest not in SAND_TAKES and getattr(args, dest, default) != default]
+    if given:
+        raise DesignError(f"{', '.join(given)} apply to the foam, not to --medium sand (the tube buried in grains): "
+                          "drop them or drop --medium sand")
+    sand = medium_from_name("sand", **{k: getattr(args, k) for k in ("depth_mm", "zeta") if getattr(args, k) is not None})
+    open_mm = OPEN_MM if args.open_mm is None else args.open_mm
+    for design in (d for spec in args.design for d in load(spec)):
+        try:
+            r = predict_sand(design, sand, open_mm=open_mm)
+        except DesignError as exc:  # the API's parameter under its option's name
+            raise DesignError(str(exc).replace("depth_mm must", "--depth must", 1)) from None
+        for w in r.warnings:
+            print(f"kiriskin friction: warning: {design.label()}: {w}", file=sys.stderr)
+        if args.json:
+            print(json.dumps(r.to_dict()))
+            continue
+        print(f"{design.label()} in sand (zeta {sand.zeta:g} N/cm^3, axis {sand.depth_mm:g} mm deep, theta = "
+              f"{r.theta:.4f} rad): up {r.up_N:.4g} N, down {r.down_N:.4g} N, anisotropy {r.anisotropy:.4g}")
+        print(f"  vertical force (lift > 0): up {r.vertical_up_N:.4g} N, down {r.vertical_down_N:.4g} N")
+        for way, sh in (("up", r.share_up), ("down", r.share_down)):
+            print(f"  {way:<4} drag carried by " + ", ".join(
+                f"{'panels' if k == 'panels' else 'type ' + k} {v:.0%}" for k, v in sh.items() if v))
+        print("  assumptions: " + "; ".join(r.assumptions))
+    return 0
+
+
+def _options() -> dict:
+    """Every ``kiriskin friction`` option: dest -> (its long flag, its default), from the parser itself."""
+    import argparse
+
+    sub = argparse.ArgumentParser().add_subparsers()
+    register(sub)
+    parser = next(iter(sub.choices.values()))
+    return {a.dest: (max(a.option_strings, key=len) if a.option_strings else a.dest, a.default)
+            for a in parser._actions if a.dest != "help"}
+
+
+# ---------------------------------------------------------------- end of medium
