@@ -9,6 +9,9 @@ One module per concept::
     plots    the figure of a prediction
     backend  predict(specimen, drag): the one entry from kiriskin.specimen
     map_eval the "friction" map evaluator (registers itself with kiriskin.maps)
+    rft      granular resistive force theory (Li et al. 2013, Treers et al. 2021) over facets
+    sand     predict_sand: the opened tube buried in dry grains, dragged up and down
+    medium   medium_from_name("foam" | "sand"): a DragSetup or a Sand
 
 The contact mechanics are :mod:`kiriskin.sim.contact`'s; this package only sets up the test.
 """

@@ -53,8 +53,8 @@ it) and their sigmoid fits ``f1(s) = c1 (tanh(c2 s − c3) + tanh c3) / c4``,
 ``f23(s) = d1 (atanh(d2 s − d3) + atanh d3) / d4`` (:data:`F1_FIT`, :data:`F23_FIT`). The
 constants and the frame are those of the authors' published reference implementation
 (github.com/embodied-dexterity-group/granular_rft_3D, ``rft_3D_body.m``), not read from the
-paper's equations; here each fit is divided by its value at ``s = 1`` (the published constants
-give 0.99987 and 1.00002), so that a motion in the plane of the normal is exactly the 2D RFT.
+paper's equations; their ``c4``, ``d4`` make ``f1(1) = f23(1) = 1`` (to round-off), so a motion in
+the plane of the normal is exactly the 2D RFT.
 The authors' own 2D stresses in that code are placeholders; the 2D stresses here are Li et al.'s.
 
 **Tangential facets.** A facet sliding in its own plane (``n · v = 0``, a tube's panel dragged
@@ -134,12 +134,12 @@ def _sigmoid(fit, s, inverse: bool):
 
 def f1(s):
     """Treers et al.'s out-of-plane factor of ``|v1|`` (0 at 0, 1 at 1)."""
-    return _sigmoid(F1_FIT, s, False) / _sigmoid(F1_FIT, 1.0, False)
+    return _sigmoid(F1_FIT, s, False)
 
 
 def f23(s):
     """Treers et al.'s in-plane factor of ``|v23|`` (0 at 0, 1 at 1)."""
-    return _sigmoid(F23_FIT, s, True) / _sigmoid(F23_FIT, 1.0, True)
+    return _sigmoid(F23_FIT, s, True)
 
 
 def _check_zeta(zeta) -> float:
