@@ -402,7 +402,9 @@ def _run_sand(args) -> int:
         for way, sh in (("up", r.share_up), ("down", r.share_down)):
             print(f"  {way:<4} drag carried by " + ", ".join(
                 f"{'panels' if k == 'panels' else 'type ' + k} {v:.0%}" for k, v in sh.items() if v))
-        print("  assumptions: " + "; ".join(r.assumptions))
+        print("  assumptions:")
+        for a in r.assumptions:
+            print(f"    - {a}")
     return 0
 
 
