@@ -197,6 +197,36 @@ def test_shares_vertical_force_and_assumptions():
     assert r.to_dict()["assumptions"] == list(r.assumptions)
 
 
+def test_pop_ups_alone():
+    """``panels=False``: the panels' in-plane drag left out; the mirror law still holds, the pop-ups
+    carry everything, and the tube's radius drops out (a ring of facets: the force is the depth times
+    a sum over orientations), so SN and SP, with the same pop-ups, drag alike."""
+    ap = catalogue.get("AP")
+    r, m, full = (predict_sand(ap, Sand(), panels=False), predict_sand(ap.mirrored(), Sand(), panels=False),
+                  predict_sand(ap, Sand()))
+    assert r.share_up["panels"] == 0.0 and sum(r.share_up.values()) == pytest.approx(1.0)
+    assert 0 < r.up_N < full.up_N and abs(r.anisotropy - 1) > abs(full.anisotropy - 1)
+    assert m.up_N == pytest.approx(-r.down_N, rel=SUM_RTOL)
+    sn, sp = (predict_sand(catalogue.get(n), Sand(), panels=False) for n in ("SN", "SP"))
+    assert sn.up_N == pytest.approx(sp.up_N, rel=1e-9)
+    assert predict_sand(catalogue.get("SN"), Sand()).up_N > predict_sand(catalogue.get("SP"), Sand()).up_N
+
+
+def test_both_faces_of_a_flap_meet_the_grains():
+    """Flipping every flap's winding (its other face outward) changes nothing: both faces meet the sand."""
+    from kiriskin.fab.mesh import FLAP
+    from kiriskin.friction import sand as S
+
+    msh, _ = S._opened_mesh(catalogue.get("AP"), None, 20.0, 5, 4, S.SKIN_PRESET)
+    z, normal, area, group, _, panel = S._buried(msh, Sand())
+    flipped = np.where((msh.kind == FLAP)[:, None], -normal, normal)
+    for way in (1.0, -1.0):
+        a, ga = S._drag(z, normal, area, group, panel, 0.33, way)
+        b, gb = S._drag(z, flipped, area, group, panel, 0.33, way)
+        np.testing.assert_allclose(a, b, rtol=SUM_RTOL)
+        np.testing.assert_allclose(ga, gb, rtol=SUM_RTOL, atol=1e-12)
+
+
 def test_depth_within_the_tube_is_refused_by_name():
     with pytest.raises(KiriskinError, match=r"depth_mm must satisfy > the opened tube's outer radius"):
         predict_sand(catalogue.get("AP"), Sand(depth_mm=30.0))
@@ -242,6 +272,11 @@ def test_cli_sand_json_and_refusals(capsys):
     assert "--zeta apply to --medium sand only" in capsys.readouterr().err
     assert main(["friction", "AP", "--medium", "sand", "--mu", "0.3"]) == 2
     assert "--mu apply to the foam" in capsys.readouterr().err
+    assert main(["friction", "AP", "--pop-ups-only"]) == 2
+    assert "--pop-ups-only apply to --medium sand only" in capsys.readouterr().err
+    assert main(["friction", "AP", "--medium", "sand", "--pop-ups-only", "--json"]) == 0
+    alone = json.loads(capsys.readouterr().out)
+    assert alone["share_up"]["panels"] == 0.0 and alone["up_N"] < out["up_N"]
     assert main(["friction", "AP", "--medium", "sand", "--strip"]) == 2
     capsys.readouterr()
     assert main(["friction", "AP", "--medium", "sand", "--depth", "20"]) == 2
@@ -258,6 +293,11 @@ def test_numbers_quoted_in_docs():
               f"θ = {r.theta:.4f} rad")
     for q in quoted:
         assert q in text, q
+    alone = predict_sand(catalogue.get("AP"), Sand(depth_mm=60.0, zeta=0.33), panels=False)
+    line = next(ln for ln in text.splitlines() if "pop-ups only:" in ln)
+    for q in (f"up {alone.up_N:.1f} N", f"down {alone.down_N:.1f} N", f"anisotropy {alone.anisotropy:.3f}",
+              f"type 2 {alone.share_up['2']:.0%}"):
+        assert q in line, q
     sn = predict_sand(catalogue.get("SN"), Sand(depth_mm=60.0))
     assert f"SN: up {sn.up_N:.1f} N" in text
     assert re.search(r"0\.136", text) and re.search(r"0\.370", text) and "−0.25" in text and "0.037" in text

@@ -341,9 +341,9 @@ def _run_ensemble(args, designs, setup) -> int:
 
 # ---------------------------------------------------------------- medium: foam | sand (docs/sand.md)
 #: Options of the sand medium only: (flag, dest).
-SAND_ONLY = (("--depth", "depth_mm"), ("--zeta", "zeta"))
+SAND_ONLY = (("--depth", "depth_mm"), ("--zeta", "zeta"), ("--pop-ups-only", "pop_ups_only"))
 #: Options that keep their meaning with ``--medium sand``: the opening, the output, the progress.
-SAND_TAKES = ("design", "open_mm", "json", "quiet", "medium", "depth_mm", "zeta")
+SAND_TAKES = ("design", "open_mm", "json", "quiet", "medium", "depth_mm", "zeta", "pop_ups_only")
 
 
 def _add_medium_options(p) -> None:
@@ -357,6 +357,9 @@ def _add_medium_options(p) -> None:
                         f"{S.DEPTH_MM:g}; more than the opened tube's outer radius)")
     p.add_argument("--zeta", type=float, default=None,
                    help=f"--medium sand: the sand's RFT scale zeta, N/cm^3 (default {S.ZETA:g})")
+    p.add_argument("--pop-ups-only", action="store_true", default=None,
+                   help="--medium sand: leave the panels' in-plane drag out (the least certain part of the model): "
+                        "the pop-ups alone")
 
 
 def _is_sand(args) -> bool:
@@ -388,7 +391,7 @@ def _run_sand(args) -> int:
     open_mm = OPEN_MM if args.open_mm is None else args.open_mm
     for design in (d for spec in args.design for d in load(spec)):
         try:
-            r = predict_sand(design, sand, open_mm=open_mm)
+            r = predict_sand(design, sand, open_mm=open_mm, panels=not args.pop_ups_only)
         except DesignError as exc:  # the API's parameter under its option's name
             raise DesignError(str(exc).replace("depth_mm must", "--depth must", 1)) from None
         for w in r.warnings:

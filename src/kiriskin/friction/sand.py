@@ -13,7 +13,9 @@ actuator: no sand there); the pop-up flaps **both** faces (they stand out of the
 into the sand), of which RFT loads the one that leads the motion. A panel slides in its own plane
 (the prism's faces contain the axis), so it feels RFT's in-plane drag ``α_x(0, 0) |z|`` (and a
 horizontal one also Li et al.'s lift); the flaps, tilted out of the surface, meet the grains at an
-attack angle that differs up and down — the anisotropy.
+attack angle that differs up and down — the anisotropy. ``panels=False`` leaves the panels' in-plane
+drag out (an upper estimate of wall friction, the least certain part of the model): the pop-ups
+alone.
 
 Results (:class:`SandResult`): the machine force up ``up_N > 0`` and down ``down_N < 0`` (minus the
 grains' force along x, as the foam predictors' sign), ``anisotropy = |down| / |up|``, the shares
@@ -166,19 +168,22 @@ def _drag(z, normal, area, group, panel, zeta: float, direction: float):
 
 def _shares(fx_groups: np.ndarray) -> dict:
     tot = fx_groups.sum()
-    vals = fx_groups / tot if tot != 0 else np.zeros(5)
+    vals = (fx_groups / tot if tot != 0 else np.zeros(5)) + 0.0  # no -0.0 for an unloaded group
     return dict(zip(SHARE_KEYS, (float(v) for v in vals)))
 
 
 def predict_sand(design: Design, sand: Sand = Sand(), *, open_mm: float = OPEN_MM, theta: float | None = None,
-                 n_axial: int = 5, n_circ: int = 4, preset: Preset = SKIN_PRESET) -> SandResult:
+                 n_axial: int = 5, n_circ: int = 4, preset: Preset = SKIN_PRESET, panels: bool = True) -> SandResult:
     """The drag of ``design``'s opened tube buried in ``sand`` (module docstring), dragged up and down.
 
     ``theta`` the opened panel rotation (rad; ``None``: the tube's at ``open_mm``, the foam
     predictors' default opening). A ``sand.depth_mm`` not beyond the tube's outer radius is refused.
+    ``panels=False``: the pop-ups alone (the panels' in-plane drag left out).
     """
     msh, theta = _opened_mesh(design, theta, open_mm, n_axial, n_circ, preset)
     z, normal, area, group, radius, panel = _buried(msh, sand)
+    if not panels:
+        area = np.where(panel, 0.0, area)  # a facet without area is not loaded
     f_up, g_up = _drag(z, normal, area, group, panel, sand.zeta, +1.0)
     f_dn, g_dn = _drag(z, normal, area, group, panel, sand.zeta, -1.0)
     up, down = -float(f_up[0]), -float(f_dn[0])
@@ -196,7 +201,7 @@ def predict_sand(design: Design, sand: Sand = Sand(), *, open_mm: float = OPEN_M
 
 
 def sand_drag_per_mm(design: Design, sand: Sand, theta, *, n_axial: int = 5, n_circ: int = 4,
-                     preset: Preset = SKIN_PRESET) -> tuple[np.ndarray, np.ndarray]:
+                     preset: Preset = SKIN_PRESET, panels: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """``(forward, backward)`` drag per mm of skin (N/mm, both > 0) at each panel rotation ``theta``
     (rad, a scalar or a few values): the buried tube's drag (:func:`predict_sand`) moving +x
     (forward) and −x (backward), over its axial length at that θ. The crawl model's friction law
@@ -204,7 +209,7 @@ def sand_drag_per_mm(design: Design, sand: Sand, theta, *, n_axial: int = 5, n_c
     th = np.atleast_1d(np.asarray(theta, float))
     fwd, bwd = np.empty(th.shape), np.empty(th.shape)
     for i, t in enumerate(th.ravel()):
-        r = predict_sand(design, sand, theta=float(t), n_axial=n_axial, n_circ=n_circ, preset=preset)
+        r = predict_sand(design, sand, theta=float(t), n_axial=n_axial, n_circ=n_circ, preset=preset, panels=panels)
         fwd.flat[i], bwd.flat[i] = abs(r.up_N) / r.length_mm, abs(r.down_N) / r.length_mm
     if np.ndim(theta) == 0:
         return fwd[0], bwd[0]
