@@ -49,7 +49,8 @@ RFT is evaluated in that plane with ``β = atan2(n_z, n·e2) + π/2`` and
     σ/|z| = −f1(|v1|) α1 sign(v·e1) e1 − f23(|v23|) α_x e2 + f23(|v23|) α_z ẑ
 
 with the out-of-plane stress ``α1 = α_x(β = 0, γ = 0)`` (the simplest form the authors give for
-it) and their sigmoid fits ``f1(s) = c1 (tanh(c2 s − c3) + tanh c3) / c4``,
+it; their code also carries a linear fit in β of their glass beads, 0.2035 − 0.0015 β in degrees,
+not used here: medium-specific, and its range of β is not stated) and their sigmoid fits ``f1(s) = c1 (tanh(c2 s − c3) + tanh c3) / c4``,
 ``f23(s) = d1 (atanh(d2 s − d3) + atanh d3) / d4`` (:data:`F1_FIT`, :data:`F23_FIT`). The
 constants and the frame are those of the authors' published reference implementation
 (github.com/embodied-dexterity-group/granular_rft_3D, ``rft_3D_body.m``), not read from the
