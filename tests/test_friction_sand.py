@@ -281,6 +281,8 @@ def test_cli_sand_json_and_refusals(capsys):
     capsys.readouterr()
     assert main(["friction", "AP", "--medium", "sand", "--depth", "20"]) == 2
     assert "--depth must satisfy" in capsys.readouterr().err
+    assert main(["friction", "AP", "--medium", "sand", "--zeta", "-1"]) == 2
+    assert "--zeta must satisfy > 0" in capsys.readouterr().err
 
 
 def test_numbers_quoted_in_docs():

@@ -344,6 +344,8 @@ def _run_ensemble(args, designs, setup) -> int:
 SAND_ONLY = (("--depth", "depth_mm"), ("--zeta", "zeta"), ("--pop-ups-only", "pop_ups_only"))
 #: Options that keep their meaning with ``--medium sand``: the opening, the output, the progress.
 SAND_TAKES = ("design", "open_mm", "json", "quiet", "medium", "depth_mm", "zeta", "pop_ups_only")
+#: The sand's parameters under their options' names (in error messages).
+SAND_FLAG = {dest: flag for flag, dest in SAND_ONLY}
 
 
 def _add_medium_options(p) -> None:
@@ -376,6 +378,8 @@ def _is_sand(args) -> bool:
 
 def _run_sand(args) -> int:
     """``--medium sand``: each design's buried tube dragged up and down (:func:`~kiriskin.friction.sand.predict_sand`)."""
+    import re
+
     from kiriskin.designio import load
     from kiriskin.errors import DesignError
     from kiriskin.friction.medium import medium_from_name
@@ -387,13 +391,20 @@ def _run_sand(args) -> int:
     if given:
         raise DesignError(f"{', '.join(given)} apply to the foam, not to --medium sand (the tube buried in grains): "
                           "drop them or drop --medium sand")
-    sand = medium_from_name("sand", **{k: getattr(args, k) for k in ("depth_mm", "zeta") if getattr(args, k) is not None})
+    def as_option(exc):  # the API's parameter under its option's name
+        return DesignError(re.sub(r"^(depth_mm|zeta) must", lambda m: SAND_FLAG[m[1]] + " must", str(exc)))
+
+    try:
+        sand = medium_from_name("sand", **{k: getattr(args, k) for k in ("depth_mm", "zeta")
+                                           if getattr(args, k) is not None})
+    except DesignError as exc:
+        raise as_option(exc) from None
     open_mm = OPEN_MM if args.open_mm is None else args.open_mm
     for design in (d for spec in args.design for d in load(spec)):
         try:
             r = predict_sand(design, sand, open_mm=open_mm, panels=not args.pop_ups_only)
-        except DesignError as exc:  # the API's parameter under its option's name
-            raise DesignError(str(exc).replace("depth_mm must", "--depth must", 1)) from None
+        except DesignError as exc:
+            raise as_option(exc) from None
         for w in r.warnings:
             print(f"kiriskin friction: warning: {design.label()}: {w}", file=sys.stderr)
         if args.json:
