@@ -7,6 +7,7 @@
                          [--mu 0.4] [--mu-kinetic 0.3] [--foam-modulus 0.25] [--foam-thickness 6]
                          [--foam linear|crushable|CURVE.csv] [--foam-plateau 0.03]
                          [--roughness 0.15] [--correlation 1.0] [--seed 0] [--increments-per-mm 8]
+                         [--subdivisions S]
                          [--csv DIR] [--png F] [--json]
     kiriskin friction AN --strip [--json]          # the fast periodic-strip predictor instead
     kiriskin friction AN AP [TABLE.csv ...] --strip --ensemble N [--unknowns FILE.toml] [--seed S]
@@ -82,6 +83,10 @@ def register(sub) -> None:
                         "(default 0)")
     p.add_argument("--increments-per-mm", type=float, default=None,
                    help="drag increments per mm (default: 8 per correlation length of the foam, at least 8)")
+    p.add_argument("--subdivisions", type=int, default=None, metavar="S",
+                   help="where the foam meets the skin: 1, at the nodes; S > 1, at a lattice of S subdivisions per "
+                        "edge on every facet (faces and edges meet the foam between nodes; docs/contact.md) "
+                        f"(default {P.DragSetup().subdivisions})")
     p.add_argument("--strip", action="store_true",
                    help="the fast periodic-strip predictor (one cell, flat foam, steady sliding) instead of the tube")
     p.add_argument("--indentation", type=float, default=None,
@@ -192,7 +197,7 @@ def run(args) -> int:
     given = {k: getattr(args, k) for k in ("open_mm", "mu", "mu_kinetic", "foam_modulus", "foam_thickness", "gap_mm",
                                            "facing", "stroke_mm", "cycles", "first", "kinetic_persists",
                                            "roughness_rms", "roughness_correlation", "seed", "increments_per_mm",
-                                           "foam", "foam_plateau", "rod_stiffness")}
+                                           "foam", "foam_plateau", "rod_stiffness", "subdivisions")}
     if args.ensemble is not None:
         given.pop("seed")  # the ensemble's
     setup = DragSetup(**{k: v for k, v in given.items() if v is not None})

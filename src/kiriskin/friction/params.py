@@ -136,7 +136,9 @@ class DragSetup:
     :func:`default_increments_per_mm`); ``kinetic_persists`` the friction law of the drag's increments
     (the module docstring); ``rod_stiffness`` the machine's compliance in the drag direction (N/mm: the
     rod, load cell and crosshead between the drive and the tube, :func:`kiriskin.friction.tube.rod_spring`;
-    ``None``: a rigid rod).
+    ``None``: a rigid rod); ``subdivisions`` where the foam meets the skin: 1, at the nodes (their
+    tributary areas); ``s > 1``, at a lattice of ``s`` subdivisions per edge on every facet
+    (:class:`~kiriskin.sim.contact.Contact`'s ``subdivisions``: faces and edges meet the foam between nodes).
     """
 
     open_mm: float = OPEN_MM
@@ -159,6 +161,7 @@ class DragSetup:
     increments_per_mm: float | None = None
     rate_mm_s: float = RATE_MM_S
     rod_stiffness: float | None = None
+    subdivisions: int = 1
 
     def __post_init__(self) -> None:
         _positive("open_mm", self.open_mm, allow_zero=True)
@@ -194,6 +197,11 @@ class DragSetup:
         _positive("rate_mm_s", self.rate_mm_s)
         if self.rod_stiffness is not None:
             _positive("rod_stiffness", self.rod_stiffness)
+        from kiriskin.sim.contact.quadrature import MAX_SUBDIVISIONS
+
+        sd = self.subdivisions
+        if isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or not 1 <= sd <= MAX_SUBDIVISIONS:
+            raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}] (contact points per facet edge)", sd)
 
     @property
     def per_mm(self) -> float:
@@ -216,6 +224,16 @@ class DragSetup:
     def winkler_stiffness(self) -> float:
         """Foam pressure per unit indentation, ``E/t`` (MPa/mm = N/mm³)."""
         return self.foam_modulus / self.foam_thickness
+
+    def contact(self, surface, nodes, area, **kw):
+        """The drag's :class:`~kiriskin.sim.contact.Contact` on ``surface``: at ``nodes`` with their
+        tributary ``area`` (``subdivisions`` 1), or at the facet points of every facet (``s > 1``)."""
+        from kiriskin.sim.contact import Contact
+
+        where = (dict(nodes=nodes, area=area) if self.subdivisions == 1
+                 else dict(nodes="all", subdivisions=int(self.subdivisions)))
+        return Contact(surface=surface, mu=self.mu, mu_kinetic=self.mu_k, foundation=self.foundation(),
+                       tangential_ratio=TANGENTIAL_RATIO, **where, **kw)
 
     def foundation(self):
         """The foam under the skin (:mod:`kiriskin.sim.contact.foundation`): a

@@ -47,9 +47,9 @@ from kiriskin import kinematics
 from kiriskin.admissibility import flat_panel_edge
 from kiriskin.design import Design
 from kiriskin.errors import AnalysisError, bad_value
-from kiriskin.friction.params import SKIN_PRESET, TANGENTIAL_RATIO, DragSetup
+from kiriskin.friction.params import SKIN_PRESET, DragSetup
 from kiriskin.friction.symmetry import mirror_violations
-from kiriskin.friction.tube import foam_normal, owner_shares, tip_owner
+from kiriskin.friction.tube import foam_normal, owner_shares, point_owner, tip_owner
 from kiriskin.sim import bc as B
 from kiriskin.sim.calibration import Preset
 from kiriskin.sim.imperfection import Shape
@@ -287,15 +287,13 @@ SHARE_KEYS: tuple[str, ...] = ("panels", "1", "2", "3", "4")
 
 
 def _contact(setup: StripSetup, strip: Strip):
-    from kiriskin.sim.contact import Contact, Plane, tributary_area
+    from kiriskin.sim.contact import Plane, tributary_area
 
     area = tributary_area(strip.model)
     nodes = np.flatnonzero(area > 0)  # the N5B8 centres carry no area (and are backed)
-    d = setup.drag
     surf = Plane(point=(0.0, 0.0, APPROACH_CLEARANCE), normal=(0.0, 0.0, -1.0))
-    return Contact(surface=surf, nodes=nodes, mu=d.mu, mu_kinetic=d.mu_k,
-                   foundation=d.foundation(), area=area[nodes],
-                   tangential_ratio=TANGENTIAL_RATIO), area
+    contact = setup.drag.contact(surf, nodes, area[nodes])
+    return contact, contact.setup(strip.model)
 
 
 def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool = False,
@@ -305,7 +303,7 @@ def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool 
 
     cells = [opened_cell(d, t, preset=preset) for d, t in zip(designs, thetas)]
     strip = stack(cells)
-    contact, area = _contact(setup, strip)
+    contact, cs = _contact(setup, strip)
     # each direction is its own run from the same pressed state: the foam is pressed in, then slides
     # along -x (the skin moves up) or +x (down), along a path (a jump lands on whichever branch Newton
     # finds: module constants); the mirror image of a design's up slide is then its mirror's down slide
@@ -338,13 +336,18 @@ def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool 
     out = {k: np.empty(len(cells)) for k in ("up_N", "down_N", "normal_up_N", "normal_down_N")}
     steady = np.ones(len(cells), bool)
     touch = np.zeros((2, len(cells), 5))
-    owners = [tip_owner(cell.model.n_nodes, cell.tips, cell.tip_type) for cell in cells]
+    tips = np.zeros(strip.model.n_nodes, np.int64)
+    for cell, o in zip(cells, strip.offsets):
+        tips[o:o + cell.model.n_nodes] = tip_owner(cell.model.n_nodes, cell.tips, cell.tip_type)
+    owner = point_owner(cs, tips, strip.model)
+    point_block = blocks[cs.anchor_nodes]  # the design (block) of every contact point
+    ids = np.asarray(cs.nodes)
     for d, (h, key) in enumerate(zip(runs, ("up", "down"))):
         rec = np.flatnonzero(h.step == 1)
         last = rec[-1]
         travel = np.array([h.surface_offset[i][0] for i in rec])
         # per-node normal force of the foam at the end of the slide, A_i σ(-g_i/t)
-        fn = foam_normal(strip.model, h.z[last], h.surface_offset[last], contact.surface, contact.foundation, area)
+        fn = foam_normal(cs, strip.model, h.z[last], h.surface_offset[last], contact.surface)
         # reactions of every supported dof (with the image nodes tied to supported masters), per block
         rd = h.reaction_dofs
         R = np.asarray(h.reactions, float)
@@ -353,11 +356,11 @@ def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool 
             rx, rz = inb & (rd[:, 1] == 0), inb & (rd[:, 1] == 2)
             out[f"{key}_N"][b] = R[last, rx].sum()
             out[f"normal_{key}_N"][b] = R[last, rz].sum()
-            mine = np.arange(o, o + cell.model.n_nodes)
-            touching = np.intersect1d(h.in_contact[last], mine)
+            mine = point_block == b
+            touching = np.intersect1d(h.in_contact[last], ids[mine])
             steady[b] &= bool(np.all(np.isin(touching, h.sliding[last])))
             steady[b] &= _settled(R[rec][:, rx].sum(axis=1), travel, window_mm)
-            touch[d, b] = owner_shares(owners[b], fn[mine])
+            touch[d, b] = owner_shares(owner[mine], fn[mine])
     dropped = np.zeros(len(cells), bool)
     for h in runs:
         dropped[h.dropped_blocks] = True

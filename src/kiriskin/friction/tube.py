@@ -28,7 +28,7 @@ import numpy as np
 
 from kiriskin.design import Design
 from kiriskin.errors import AnalysisError
-from kiriskin.friction.params import SKIN_PRESET, TANGENTIAL_RATIO, DragSetup
+from kiriskin.friction.params import SKIN_PRESET, DragSetup
 from kiriskin.sim.calibration import Preset
 from kiriskin.sim.stepping import Stepping
 from kiriskin.specimen import Tube
@@ -287,11 +287,25 @@ def tip_owner(n_nodes: int, tips: np.ndarray, tip_type: np.ndarray) -> np.ndarra
     return own
 
 
-def foam_normal(model, z, offset, surface, foam, area) -> np.ndarray:
-    """Per node: the foam's normal force ``A σ(δ/t)`` (N) at the displacement ``z`` with the foam at
-    ``offset`` (0 where a node is clear of it or has no area)."""
-    x = model.nodes + np.asarray(z[: model.n_dof]).reshape(-1, 3)
-    return foam.force(area, -surface.gap(x, offset, derivatives=False)[0])
+def foam_normal(cs, model, z, offset, surface) -> np.ndarray:
+    """Per contact point of the resolved contact ``cs`` (a node, or a facet point): the foam's normal
+    force ``A σ(δ/t)`` (N) at the displacement ``z`` of ``model`` with the foam ``surface`` at ``offset``
+    (0 where a point is clear of it)."""
+    x = cs.points(model.nodes + np.asarray(z[: 3 * model.n_nodes]).reshape(-1, 3))
+    return cs.contact.foundation.force(cs.area, -surface.gap(x, offset, derivatives=False)[0])
+
+
+def point_owner(cs, own: np.ndarray, model) -> np.ndarray:
+    """Per contact point of ``cs``: the hinge type (1–4) of the pop-up it belongs to — a tip node
+    (``own``, :func:`tip_owner`), or a facet point on a pop-up's flap (a facet with a tip) — or 0."""
+    ids = np.asarray(cs.nodes, np.int64)
+    out = np.zeros(len(ids), np.int64)
+    at = ids < model.n_nodes
+    out[at] = own[ids[at]]
+    if not at.all():
+        facet_type = np.array([int(own[p].max()) for p in model.panels], np.int64)
+        out[~at] = facet_type[cs.facet[~at]]
+    return out
 
 
 def owner_shares(own: np.ndarray, force: np.ndarray) -> np.ndarray:
@@ -311,7 +325,7 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
     ``message``.
     """
     from kiriskin.sim.analysis import run_tube
-    from kiriskin.sim.contact import CONTACT, Contact, Inertia, Step, run_steps, tributary_area
+    from kiriskin.sim.contact import CONTACT, Inertia, Step, run_steps, tributary_area
 
     # snap: an increment Newton cannot follow jumps to the next equilibrium (the 5 x 4 AN tube has
     # three such jumps on its way to 20 mm), as the displacement-controlled opening of a real tube does
@@ -332,9 +346,7 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
     surf, start, gap, reach = counter_surface(km, setup, x_open)
     area = tributary_area(km.model)
     nodes = np.flatnonzero(area > 0)
-    foam = setup.foundation()
-    contact = Contact(surface=surf, nodes=nodes, mu=setup.mu, mu_kinetic=setup.mu_k, foundation=foam,
-                      area=area[nodes], tangential_ratio=TANGENTIAL_RATIO, kinetic_persists=setup.kinetic_persists)
+    contact = setup.contact(surf, nodes, area[nodes], kinetic_persists=setup.kinetic_persists)
     model, bcs, mass = rod_spring(km, setup.rod_stiffness, density=preset.material.density)
     z_open = np.r_[z_open, np.zeros(3 * (model.n_nodes - n))]
     n_stroke = setup.stroke_increments
@@ -372,13 +384,14 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
     # quasi-static: the clock of the trace is the travel at the paper's rate
     path_len = np.r_[0.0, np.cumsum(np.abs(np.diff(travel[sel])))]
     time_s = path_len / setup.rate_mm_s
-    own = tip_owner(km.model.n_nodes, km.hinge_nodes[:, 1], km.hinge_type)
+    cs = contact_start.setup(model)
+    own = point_owner(cs, tip_owner(model.n_nodes, km.hinge_nodes[:, 1], km.hinge_type), model)
     share = {}
     for label, dsgn in (("up", 1), ("down", -1)):
         rows = sel[(direction == dsgn)]
         if not len(rows):
             continue
-        fn = sum(foam_normal(km.model, h.z[i], h.surface_offset[i], contact_start.surface, foam, area)
+        fn = sum(foam_normal(cs, model, h.z[i], h.surface_offset[i], contact_start.surface)
                  for i in rows[len(rows) // 2:])
         share[label] = owner_shares(own, fn).tolist()
     events = {"up": [], "down": []}
@@ -460,15 +473,13 @@ def energy_ledger(h, rows: np.ndarray, model, contact) -> EnergyLedger:
     springs' ``|t|² / (2 κ_t)`` from the tangential part of each contact node's force."""
     n = model.n_nodes
     cs = contact.setup(model)
-    area = np.zeros(n)
-    area[cs.nodes] = cs.area
     f = np.asarray(h.surface_force, float)[rows]
     o = np.asarray(h.surface_offset, float)[rows]
     work = np.r_[0.0, np.cumsum(0.5 * np.einsum("ki,ki->k", f[1:] + f[:-1], np.diff(o, axis=0)))]
     foam_e = np.empty(len(rows))
     for k, i in enumerate(rows):
         x = model.nodes + np.asarray(h.z[i][: 3 * n]).reshape(n, 3)
-        g, G, _ = contact.surface.gap(x[cs.nodes], h.surface_offset[i])
+        g, G, _ = contact.surface.gap(cs.points(x), h.surface_offset[i])
         foam_e[k] = float(np.sum(contact.foundation.energy(cs.area, -g)))
         fc = np.asarray(h.node_force[i], float)
         nu = G / np.linalg.norm(G, axis=1, keepdims=True)

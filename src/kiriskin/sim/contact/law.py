@@ -168,7 +168,7 @@ class Contact:
             area = None
         kt = (kappa * self.tangential_ratio if self.tangential_penalty is None
               else np.full(len(keep), float(self.tangential_penalty)))
-        return ContactSetup(self, ids, kappa, kt, area=area, W=W)
+        return ContactSetup(self, ids, kappa, kt, area=area, W=W, facet=fp.facet[keep])
 
 
 def default_penalty(model) -> float:
@@ -195,6 +195,8 @@ class ContactSetup:
     #: are then the points' ids: a node's index, or ``N + k`` for a point between nodes); ``None``: the
     #: contact points are the nodes ``nodes``
     W: object = None
+    #: per contact point, a facet (index into ``model.panels``) it lies on (facet points only)
+    facet: np.ndarray | None = None
 
     def points(self, X: np.ndarray) -> np.ndarray:
         """The contact points' values (n, 3) of a nodal field ``X`` (N, 3): positions, displacements."""

@@ -27,7 +27,7 @@ import scipy.sparse as sp
 from kiriskin.errors import bad_value
 
 #: The most subdivisions per facet edge (``s² `` sub-triangles per triangle).
-MAX_SUBDIVISIONS: int = 8
+MAX_SUBDIVISIONS: int = 16
 
 
 @dataclass(frozen=True)
