@@ -395,8 +395,12 @@ STRIP_BATCH: int = 32
 
 
 def predict_strip(designs: Sequence[Design], setup: StripSetup = StripSetup(), *, preset: Preset = SKIN_PRESET,
-                  batch: int = STRIP_BATCH, progress=None) -> StripResult:
+                  batch: int = STRIP_BATCH, progress=None, thetas=None) -> StripResult:
     """Up and down friction of the periodic strip for every design (see the module docstring).
+
+    ``thetas``: one panel rotation (rad, > 0) per design, replacing ``setup.theta`` and the tube's
+    opening; so the same design repeated at several openings is one batched solve (a friction table
+    over the opening, :mod:`kiriskin.locomotion.table`). ``None``: ``setup.theta`` for all.
 
     Designs without a global mechanism or without positive εx (no opening), and designs at the
     admissibility limit (a panel edge of no length, :func:`~kiriskin.admissibility.flat_panel_edge`)
@@ -410,8 +414,17 @@ def predict_strip(designs: Sequence[Design], setup: StripSetup = StripSetup(), *
     """
     designs = tuple(designs)
     n = len(designs)
-    theta = (np.full(n, float(setup.theta)) if setup.theta is not None
-             else tube_theta(designs, setup.drag.open_mm, setup.n_axial, preset=preset))
+    if thetas is not None:
+        theta = np.array(thetas, float).reshape(-1)
+        if len(theta) != n:
+            raise bad_value("thetas", f"one panel rotation per design ({n})", len(theta))
+        bad = ~(np.isfinite(theta) & (theta > 0))
+        if bad.any():
+            raise bad_value("thetas", "> 0 (rad) for every design", float(theta[np.flatnonzero(bad)[0]]))
+    elif setup.theta is not None:
+        theta = np.full(n, float(setup.theta))
+    else:
+        theta = tube_theta(designs, setup.drag.open_mm, setup.n_axial, preset=preset)
     theta = np.minimum(theta, THETA_CAP * np.array([min(d.lam) for d in designs]))
     ok = np.isfinite(theta) & (theta > 0) & np.array([d.has_global_mechanism for d in designs], bool)
     for i in np.flatnonzero(ok):  # at the admissibility limit a panel edge has no length: no model
