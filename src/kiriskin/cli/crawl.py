@@ -16,8 +16,6 @@ ratio it takes, ``--preload`` a normal force added to the skin's weight), or is 
 
 from __future__ import annotations
 
-import sys
-
 
 def register(sub) -> None:
     from kiriskin.locomotion import crawl as C

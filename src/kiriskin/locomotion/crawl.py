@@ -40,8 +40,8 @@ and is resisted by ``f₊``, the rear ``X < s`` moves backward and is resisted b
 ``f₊ (L − s) = f₋ s``   ⇒   ``s* = L f₊ / (f₊ + f₋)`` (extension, from the rear).
 
 In contraction (``Δε < 0``) the front moves backward and the rear forward:
-``f₋ (L − s') = f₊ s'``, so ``s' = L f₋ / (f₊ + f₋)``. Over a stroke ``δ = L Σ Δε`` the rear cap moves by
-``−δ s*/L`` in extension and by ``+δ s'/L`` in contraction (``Δx(0) = −Δε s``), and the body is back
+``f₋ (L − s') = f₊ s'``, so ``s' = L f₋ / (f₊ + f₋)``. Over a stroke ``δ = L Σ Δε`` the rear cap
+moves by ``−δ s*/L`` in extension and by ``+δ s'/L`` in contraction (``Δx(0) = −Δε s``), and the body is back
 to its rest length, so every section has moved by
 
 ``Δ = δ (s' − s*) / L = δ (f₋ − f₊) / (f₊ + f₋)`` per cycle,
@@ -103,7 +103,7 @@ def section_fractions(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     safe = np.where(flat, 1.0, da)
     pos = np.where(flat, (a0 > 0).astype(float), (np.maximum(a1, 0.0) - np.maximum(a0, 0.0)) / safe)
     neg = np.where(flat, (a0 < 0).astype(float), (np.maximum(-a0, 0.0) - np.maximum(-a1, 0.0)) / safe)
-    return pos, neg
+    return pos + 0.0, neg + 0.0  # no signed zeros
 
 
 def net_friction(c: float, D: np.ndarray, dX: np.ndarray, f_fwd: np.ndarray, f_bwd: np.ndarray) -> float:
@@ -272,11 +272,11 @@ def default_stroke_mm(design: Design, n_axial: int = T.N_AXIAL) -> float:
 def check_stroke(design: Design, stroke_mm: float, n_axial: int = T.N_AXIAL, *, name: str = "stroke_mm") -> float:
     """``stroke_mm`` if it lies in ``(0, εx* L]``; else an error naming ``name`` and the range."""
     top = stroke_range_mm(design, n_axial)
+    length = T.tube_length_mm(design, n_axial)
     v = float(stroke_mm)
     if not (np.isfinite(v) and 0 < v <= top * (1 + 1e-12)):
         raise bad_value(name, f"0 < stroke <= {top:.4g} mm (the mechanism range of {design.label()}: εx* = "
-                        f"{top / T.tube_length_mm(design, n_axial):.4g} over the {T.tube_length_mm(design, n_axial):.4g}"
-                        " mm tube)", stroke_mm)
+                        f"{top / length:.4g} over the {length:.4g} mm tube)", stroke_mm)
     return v
 
 
