@@ -209,6 +209,13 @@ def test_a_stroke_past_the_mechanism_and_a_design_without_one_are_refused():
         C.crawl(AP, lambda th: (1.0, 1.0))
 
 
+def test_a_run_past_the_size_limits_is_refused_before_it_starts():
+    from kiriskin import limits
+
+    with limits.override(rows=100), pytest.raises(limits.LimitError, match="crawl"):
+        C.crawl(AP, T.ConstantFriction(1.0, 2.0), stroke_mm=10.0, cycles=2)
+
+
 def test_predict_strip_refuses_thetas_of_the_wrong_length():
     from kiriskin.friction.strip import predict_strip
 

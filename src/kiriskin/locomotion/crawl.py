@@ -214,6 +214,11 @@ def crawl_body(length_mm: float, strain_at: Callable, friction_at: Callable, *, 
         raise bad_value("length_mm", "> 0 and finite", length_mm)
     if not (np.isfinite(frequency_hz) and frequency_hz > 0):
         raise bad_value("frequency", "> 0 and finite (Hz)", frequency_hz)
+    from kiriskin import limits
+
+    n_states = 1 + 2 * increments * cycles
+    limits.check("rows", n_states, "crawl: the states of the run, 1 + 2 x increments x cycles")
+    limits.check("elements", n_states * sections, "crawl: the section states of the run, states x sections")
     nodes = np.linspace(0.0, float(length_mm), sections + 1)
     dX = np.diff(nodes)
     centres = 0.5 * (nodes[:-1] + nodes[1:])
@@ -228,7 +233,6 @@ def crawl_body(length_mm: float, strain_at: Callable, friction_at: Callable, *, 
     f_bwd = np.array([np.broadcast_to(np.asarray(f[1], float), centres.shape) for f in fric])
     if not (np.all(np.isfinite(f_fwd) & (f_fwd >= 0)) and np.all(np.isfinite(f_bwd) & (f_bwd >= 0))):
         raise bad_value("friction", ">= 0 and finite (N per mm) at every section", (f_fwd.min(), f_bwd.min()))
-    n_states = 1 + 2 * increments * cycles
     x = np.empty((n_states, sections + 1))
     strain = np.empty((n_states, sections))
     x[0] = nodes + np.concatenate([[0.0], np.cumsum(eps[0] * dX)])
