@@ -226,7 +226,7 @@ def test_predict_strip_refuses_thetas_of_the_wrong_length():
 
 
 def test_the_strip_table_of_ap():
-    """One batched strip solve at three openings (measured: under a second)."""
+    """The strip tables of AP (three openings, then the default ten; measured: about a second)."""
     from kiriskin.friction.params import DragSetup
     from kiriskin.friction.strip import StripSetup, predict_strip
 
@@ -242,15 +242,20 @@ def test_the_strip_table_of_ap():
     assert np.allclose(load.info["mu_backward"], mu_k, rtol=STRIP_MU_RTOL)
     assert np.allclose(load.forward, load.info["mu_forward"] * w)
     assert C.crawl(AP, load).direction is None
-    # the gap basis keeps the strip's anisotropy, checked against one strip run at the middle opening
-    gap = T.strip_table(AP, openings=3, basis="gap")
-    one = predict_strip([AP], StripSetup(theta=float(th[1])))
+    # the gap basis (the default 10 openings) keeps the strip's anisotropy, checked against one strip
+    # run at the second opening
+    gap = T.strip_table(AP, basis="gap")
+    one = predict_strip([AP], StripSetup(theta=float(gap.theta[1])))
     assert gap.anisotropy[1] == pytest.approx(float(one.anisotropy[0]), rel=1e-4)
     assert np.allclose(0.5 * (gap.info["mu_forward"] + gap.info["mu_backward"]), mu_k, rtol=STRIP_MU_RTOL)
-    assert gap.anisotropy[0] > 1 > gap.anisotropy[-1]  # AP's anisotropy turns over as it opens (docs)
-    # the docs' worked example: AP, the gap basis, the whole range (40.4 mm) crawls backward
+    # docs/locomotion.md quotes these, to the printed digits
+    assert (round(float(gap.anisotropy[0]), 2), round(float(gap.anisotropy[-1]), 2)) == (1.05, 0.86)
+    assert round(float(gap.theta[-1]), 3) == 0.405
+    assert round(C.default_stroke_mm(AP), 2) == 20.18 and round(C.stroke_range_mm(AP), 2) == 40.36
+    half = C.crawl(AP, gap)
     full = C.crawl(AP, gap, C.stroke_range_mm(AP))
-    assert full.direction == "-x"
+    assert (round(half.efficiency, 5), half.direction) == (0.00095, "+x")
+    assert (round(full.efficiency, 3), full.direction) == (-0.024, "-x")
     assert elapsed < 30.0
 
 
