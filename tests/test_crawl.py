@@ -22,6 +22,8 @@ CLOSED_FORM_RTOL = 0.01
 #: The numerical crawl (50 sections, 32 increments per half-cycle) against a quadrature of the same
 #: continuous problem: the midpoint rule of the increments and the sections' piecewise-constant strain.
 QUADRATURE_RTOL = 2e-3
+#: The quantile route samples ``D`` at 200 001 points (measured agreement: 6e-9).
+QUANTILE_RTOL = 1e-6
 #: Round-off of a crawl whose friction is the same both ways (relative to the stroke).
 ROUND_OFF = 1e-10
 #: The strip's coefficient µ = |F|/N is µk to its Newton tolerance (1e-6 in force).
@@ -145,6 +147,39 @@ def test_a_part_that_does_not_stretch_anchors_the_skin_where_it_holds():
     dX = np.full(20, 5.0)
     c = C.anchor_shift(D, dX, np.ones(20), 2 * np.ones(20))
     assert abs(c) <= 1e-9
+
+
+def test_the_tube_strain_against_a_quantile_route():
+    """The strain of the AN tube run (about a second): stretches add up to the stroke, and with constant
+    friction the crawl matches an independent route. With constant friction the balance fixes the
+    length moving backward at ``q L``, ``q = f+/(f+ + f-)``, whatever the shape of ``D`` (some ring gaps
+    of the tube narrow while it extends), so the rear cap's shift in an increment is minus the
+    q-quantile of ``D`` over the skin; 20 sections put a node on every knot of the run's rings."""
+    from kiriskin.locomotion.strain import tube_strain
+
+    an, stroke, fp, fm = catalogue.get("AN"), 10.0, 1e-3, 3e-3
+    start = time.perf_counter()
+    ts = tube_strain(an, stroke)
+    elapsed = time.perf_counter() - start
+    L = ts.length_mm
+    assert L == pytest.approx(T.tube_length_mm(an)) and ts.opening[-1] == pytest.approx(stroke)
+    centres = (np.arange(50) + 0.5) * L / 50
+    for u in (0.0, 0.3, 1.0):
+        assert np.sum(ts(u, centres)) * L / 50 == pytest.approx(u * stroke, abs=1e-9)
+    e1 = ts(1.0, centres)
+    assert np.ptp(e1) > 0.2 * stroke / L  # the tube does not open uniformly (the check can fail)
+    r = C.crawl(an, T.ConstantFriction(fp, fm), stroke, strain=ts, sections=20, cycles=1)
+    assert r.anchor_fraction_extend == pytest.approx(fp / (fp + fm), rel=1e-9)
+    assert r.anchor_fraction_contract == pytest.approx(fm / (fp + fm), rel=1e-9)
+    X = np.linspace(0.0, L, 200_001)
+    u = np.linspace(0.0, 1.0, C.INCREMENTS + 1)
+    rel = np.array([np.interp(X, ts.knots, ts.positions(v)) for v in u])
+    rel -= rel[:, :1]
+    q = fp / (fp + fm)
+    shifts = [-np.quantile(rel[k + 1] - rel[k], q) for k in range(C.INCREMENTS)]
+    shifts += [-np.quantile(rel[k] - rel[k + 1], q) for k in range(C.INCREMENTS)]
+    assert r.x_mm[-1, 0] - r.x_mm[0, 0] == pytest.approx(sum(shifts), rel=QUANTILE_RTOL)
+    assert elapsed < 30.0
 
 
 def test_net_friction_does_not_increase_with_the_shift():

@@ -3,7 +3,7 @@
 ::
 
     kiriskin crawl AP [--stroke MM] [--cycles 10] [--frequency 1] [--preload 0] [--sections 50]
-                      [--basis load|gap] [--friction forward=F,backward=F]
+                      [--basis load|gap] [--friction forward=F,backward=F] [--strain uniform|tube]
                       [--json] [--csv FILE] [--png FILE] [--gif FILE]
 
 A linear actuator inside the tube stretches the skin by ``--stroke`` and lets it return, ``--cycles``
@@ -43,7 +43,8 @@ def register(sub) -> None:
     p.add_argument("--sections", type=int, default=C.SECTIONS, metavar="N",
                    help=f"sections of the skin along its axis (default {C.SECTIONS})")
     p.add_argument("--strain", choices=C.STRAINS, default="uniform",
-                   help="strain along the skin: uniform (every section at the tube's mean strain)")
+                   help="strain along the skin: uniform (every section at the tube's mean strain, the default) or "
+                        "tube (from the bar-and-hinge run of the 5 x 4 tube to the stroke: seconds more)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--csv", default=None, metavar="FILE", help="rear cap, middle and front cap positions over time")
     p.add_argument("--png", default=None, metavar="FILE", help="figure of those positions (.png, .svg, .pdf)")
@@ -140,8 +141,14 @@ def run(args) -> int:
     tick = _progress(args, design.label())
     if table is None:
         table = T.strip_table(design, preload_N=args.preload or 0.0, basis=args.basis or "load")
-    tick(0.5)
-    res = C.crawl(design, table, stroke, strain=args.strain, cycles=args.cycles, frequency_hz=args.frequency,
+    tick(0.5 if args.strain == "tube" else 0.9)
+    strain = args.strain
+    if strain == "tube":
+        from kiriskin.locomotion.strain import tube_strain
+
+        strain = tube_strain(design, C.default_stroke_mm(design) if stroke is None else stroke)
+        tick(0.9)
+    res = C.crawl(design, table, stroke, strain=strain, cycles=args.cycles, frequency_hz=args.frequency,
                   sections=args.sections)
     tick(1.0)
     out = res.summary(design.label(), table.medium)
@@ -166,6 +173,8 @@ def run(args) -> int:
           f"{out['speed_mm_s']:.4g} mm/s at {args.frequency:g} Hz")
     print(f"  anchor at {out['anchor_fraction_extend']:.3f} L from the rear in extension, "
           f"{out['anchor_fraction_contract']:.3f} L in contraction")
+    if args.strain == "tube":
+        print(f"  strain from the tube run ({strain.seconds:.3g} s)")
     print("  assumptions:")
     for a in out["assumptions"]:
         print(f"    - {a}")

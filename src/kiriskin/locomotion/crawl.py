@@ -85,8 +85,9 @@ ROOT_XTOL: float = 1e-12
 #: ``|efficiency|`` below which the skin does not crawl (``direction`` None): round-off of the
 #: solves and of a strip's µk ratio (its Newton tolerance is 1e-6 in force).
 ZERO_MOTION_TOL: float = 1e-5
-#: Strain distributions of :func:`crawl`.
-STRAINS: tuple[str, ...] = ("uniform",)
+#: Strain distributions of :func:`crawl`: every section at the tube's mean strain, or the strain along
+#: the bar-and-hinge tube run (:mod:`kiriskin.locomotion.strain`).
+STRAINS: tuple[str, ...] = ("uniform", "tube")
 
 
 def section_fractions(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -285,30 +286,45 @@ def check_stroke(design: Design, stroke_mm: float, n_axial: int = T.N_AXIAL, *, 
 
 
 def crawl(design: Design, table, stroke_mm: float | None = None, *, n_axial: int = T.N_AXIAL,
-          strain: str = "uniform", cycles: int = CYCLES, frequency_hz: float = FREQUENCY_HZ,
+          strain="uniform", cycles: int = CYCLES, frequency_hz: float = FREQUENCY_HZ,
           sections: int = SECTIONS, increments: int = INCREMENTS) -> CrawlResult:
     """The reduced crawl of ``design``'s tube of ``n_axial`` cells on the medium of ``table`` (a
     :class:`~kiriskin.locomotion.table.FrictionTable`), ``stroke_mm`` per cycle (``None``:
-    :func:`default_stroke_mm`; past :func:`stroke_range_mm` refused)."""
+    :func:`default_stroke_mm`; past :func:`stroke_range_mm` refused). ``strain``: ``"uniform"``,
+    ``"tube"`` (the tube run, :func:`kiriskin.locomotion.strain.tube_strain`, run here) or a
+    :class:`~kiriskin.locomotion.strain.TubeStrain` already run to this stroke."""
+    from kiriskin.locomotion.strain import TubeStrain, tube_strain
+
     T.require_mechanism(design)
     if not isinstance(table, T.FrictionTable):
         raise bad_value("table", "a friction table (medium, assumptions, theta -> (f_forward, f_backward))",
                         type(table).__name__)
-    if strain not in STRAINS:
-        raise bad_value("strain", " or ".join(repr(s) for s in STRAINS), strain)
+    if not isinstance(strain, TubeStrain) and strain not in STRAINS:
+        raise bad_value("strain", " or ".join(repr(s) for s in STRAINS) + " or a TubeStrain", strain)
     stroke = default_stroke_mm(design, n_axial) if stroke_mm is None else check_stroke(design, stroke_mm, n_axial)
     length = T.tube_length_mm(design, n_axial)
-    eps = stroke / length
+    if strain == "tube":
+        strain = tube_strain(design, stroke, n_axial=n_axial)
+    if isinstance(strain, TubeStrain):
+        if abs(strain.stroke_mm - stroke) > 1e-9 * stroke or abs(strain.length_mm - length) > 1e-9 * length:
+            raise bad_value("strain", f"a tube run to this stroke ({stroke:.6g} mm) of this {length:.6g} mm tube",
+                            (strain.stroke_mm, strain.length_mm))
+        strain_at = strain
+        how = (f"strain along the skin from the bar-and-hinge tube run of {strain.design.label()} to the stroke (the "
+               "rings of panels; end strips rigid); the contraction retraces the opening")
+    else:
+        eps = stroke / length
 
-    def strain_at(u, X):
-        return np.full(X.shape, u * eps)
+        def strain_at(u, X):
+            return np.full(X.shape, u * eps)
+
+        how = "uniform strain: every section at the tube's mean axial strain"
 
     def friction_at(e):
         return table(T.theta_of_strain(design, e))
 
     notes = ("quasi-static: the actuator moves slowly, no inertia, friction independent of the sliding speed",
-             "one friction value per direction (no difference of static and kinetic friction)",
-             "uniform strain: every section at the tube's mean axial strain",
+             "one friction value per direction (no difference of static and kinetic friction)", how,
              "the strain is prescribed (the skin does not stretch under the friction)")
     res = crawl_body(length, strain_at, friction_at, sections=sections, cycles=cycles, increments=increments,
                      frequency_hz=frequency_hz, assumptions=notes + tuple(table.assumptions))
