@@ -8,6 +8,9 @@
 * **The crawl** (:func:`kiriskin.locomotion.crawl.crawl`): 10 cycles of the reduced model on that
   table (target: under 5 s once the table exists), and the closed form's time for the same
   constant friction (the ratio says what the increments and the root finds cost).
+* **The tube's strain** (``--strain tube``, :func:`kiriskin.locomotion.strain.tube_strain`): the
+  bar-and-hinge run of the 5 × 4 tube to the default stroke, and the crawl on it (unless
+  ``--skip-tube``).
 
 Each time is the best of ``--repeats`` runs; the load average before and after is printed (the
 machine may be shared: run it more than once). ``--design`` picks the design (default AP).
@@ -38,6 +41,7 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--design", default="AP")
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--skip-tube", action="store_true", help="do not time --strain tube")
     args = p.parse_args(argv)
     print(f"load average before: {os.getloadavg()}")
     d = catalogue.get(args.design)
@@ -58,6 +62,13 @@ def main(argv=None) -> None:
     print(row("crawl, 10 cycles, constant friction:", t_const, f"({t_const / t_closed:.3g} x the closed form's "
                                                                   f"{t_closed * 1e6:.2f} µs); error against it "
                                                                   f"{abs(res_c.efficiency / ref_eff - 1):.2e}"))
+    if not args.skip_tube:
+        from kiriskin.locomotion.strain import tube_strain
+
+        t_tube, ts = _best(lambda: tube_strain(d, res.stroke_mm), 1)
+        t_tcrawl, rt = _best(lambda: C.crawl(d, table, res.stroke_mm, strain=ts, cycles=10), args.repeats)
+        print(row("tube run for --strain tube:", t_tube, f"({t_tube / t_strip:.1f} x one strip solve)"))
+        print(row("crawl, 10 cycles on the tube's strain:", t_tcrawl, f"efficiency {rt.efficiency:.3g}"))
     print(f"load average after: {os.getloadavg()}")
 
 
