@@ -329,6 +329,8 @@ class _System:
             else:  # facet points: their dofs interpolate the nodes'
                 self.Tc = sp.csr_matrix(sp.kron(self.setup.W, sp.identity(3, format="csr")) @ self.Tu)
             self.contact_scatter = _contact_scatter(self.Tc, self.problem.reduced)
+            if self.contact_scatter is not None:  # where each contact point's entries start (sorted by point)
+                self.scatter_ptr = np.searchsorted(self.contact_scatter[0], np.arange(self.setup.n + 1))
         self.floors = None
         # independent blocks (unconnected models solved together): the step limit acts per block
         self.dof_block = None
@@ -408,7 +410,12 @@ class _System:
                 node, entry, w, pos = self.contact_scatter
                 Kc = np.zeros((len(resp.active), 9))
                 Kc[resp.active] = resp.K.reshape(-1, 9)
-                K.data += np.bincount(pos, weights=w * Kc[node, entry], minlength=K.nnz)
+                # the entries of the active points only (each point's entries are one run of the arrays)
+                ptr = self.scatter_ptr
+                ia = np.flatnonzero(resp.active)
+                cnt = ptr[ia + 1] - ptr[ia]
+                sel = np.repeat(ptr[ia], cnt) + (np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt))
+                K.data += np.bincount(pos[sel], weights=w[sel] * Kc[node[sel], entry[sel]], minlength=K.nnz)
             elif unsym:
                 K = K + self._contact_matrix(resp)
         scale = max(float(np.linalg.norm(el.force)), float(np.linalg.norm(ext)), float(np.linalg.norm(fc)))

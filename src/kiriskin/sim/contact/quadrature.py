@@ -121,39 +121,34 @@ def facet_points(model, subdivisions: int) -> FacetPoints:
     subs = np.array(subs, np.int64)
     P = X[tri]  # (T, 3, 3)
     A = 0.5 * np.linalg.norm(np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]), axis=1)
-    keys: dict[tuple, int] = {}
-    rows, cols, vals, area, node, facet = [], [], [], [], [], []
-
-    def point(key, nodes, weights, f) -> int:
-        k = keys.get(key)
-        if k is None:
-            k = keys[key] = len(area)
-            area.append(0.0)
-            node.append(nodes[0] if len(nodes) == 1 else -1)
-            facet.append(f)
-            rows.extend([k] * len(nodes))
-            cols.extend(nodes)
-            vals.extend(weights)
-        return k
-
-    for t in range(len(tri)):
-        ids = []
-        for (i, j, k) in lat:
-            b = [(int(tri[t, 0]), i), (int(tri[t, 1]), j), (int(tri[t, 2]), k)]
-            b = sorted((n, w) for n, w in b if w > 0)
-            if len(b) == 1:
-                key = ("n", b[0][0])
-            elif len(b) == 2:
-                key = ("e", b[0][0], b[0][1], b[1][0], b[1][1])
-            else:
-                key = ("f", t, i, j)
-            ids.append(point(key, [n for n, _ in b], [w / s for _, w in b], int(owner[t])))
-        ids = np.array(ids)
-        for a in ids[subs].ravel():
-            area[a] += A[t] / (3.0 * len(subs))
-    W = sp.csr_matrix((vals, (rows, cols)), shape=(len(area), model.n_nodes))
-    node, area, facet = np.array(node, np.int64), np.array(area), np.array(facet, np.int64)
-    # the nodes first, in node order (the points of node contact), then the points between nodes
-    at = np.flatnonzero(node >= 0)
-    order = np.r_[at[np.argsort(node[at])], np.flatnonzero(node < 0)]
-    return FacetPoints(W[order], area[order], node[order], facet[order])
+    T, L = len(tri), len(lat)
+    # one key per (triangle, lattice point), equal for the same point of two facets: a vertex is its
+    # node; an edge point its two nodes (sorted) and the weight of the first; else the facet's own
+    nodes = np.broadcast_to(tri[:, None, :], (T, L, 3))
+    w = np.broadcast_to(lat[None, :, :], (T, L, 3))
+    order3 = np.argsort(np.where(w > 0, nodes, np.iinfo(np.int64).max), axis=2, kind="stable")
+    ns = np.take_along_axis(nodes, order3, axis=2)  # nonzero-weight nodes first, by node index
+    ws = np.take_along_axis(w, order3, axis=2)
+    count = (lat > 0).sum(axis=1)  # (L,) 1 vertex, 2 edge, 3 interior
+    kind = np.broadcast_to(count[None, :], (T, L))
+    tt = np.broadcast_to(np.arange(T)[:, None], (T, L))
+    ll = np.broadcast_to(np.arange(L)[None, :], (T, L))
+    keys = np.stack([kind,
+                     np.where(kind == 3, tt, ns[..., 0]),
+                     np.where(kind == 3, ll, np.where(kind == 2, ns[..., 1], 0)),
+                     np.where(kind == 2, ws[..., 0], 0)], axis=-1).reshape(-1, 4)
+    uniq, first, inv = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    inv = inv.reshape(T, L)
+    n_pts = len(uniq)
+    # rows of W from each point's first occurrence: its nonzero weights over s
+    fn, fw = ns.reshape(-1, 3)[first], ws.reshape(-1, 3)[first]
+    k = uniq[:, 0]
+    mask = np.arange(3)[None, :] < k[:, None]
+    rows = np.repeat(np.arange(n_pts), k)
+    W = sp.csr_matrix((fw[mask] / s, (rows, fn[mask])), shape=(n_pts, model.n_nodes))
+    area = np.zeros(n_pts)
+    np.add.at(area, inv[:, subs].reshape(T, -1), np.repeat(A / (3.0 * len(subs)), 3 * len(subs)).reshape(T, -1))
+    node = np.where(k == 1, uniq[:, 1], -1)
+    facet = owner[first // L]
+    # the nodes first, in node order (np.unique sorts the vertices' keys first, by node), then the rest
+    return FacetPoints(W, area, node.astype(np.int64), facet.astype(np.int64))
