@@ -12,6 +12,27 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def refinement() -> str:
+    """The contact-point refinement study: the strip of the four paper designs and the coarse AP tube
+    of tests/test_friction_tube.py at every subdivision count of REFINEMENT_SUBDIVISIONS."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_friction_tube import N_AXIAL, SETUP
+
+    from kiriskin import catalogue
+    from kiriskin.friction.params import DragSetup
+    from kiriskin.friction.report import REFINEMENT_SUBDIVISIONS, refinement_markdown
+    from kiriskin.friction.strip import StripSetup, predict_strip
+    from kiriskin.friction.tube import predict_tube
+
+    names = ("SN", "SP", "AN", "AP")
+    strips, tubes = {}, {}
+    for s in REFINEMENT_SUBDIVISIONS:
+        drag = SETUP.with_(subdivisions=s)
+        strips[s] = predict_strip([catalogue.get(n) for n in names], StripSetup(drag=DragSetup(subdivisions=s)))
+        tubes[s] = {"AP": predict_tube(catalogue.get("AP"), drag, n_axial=N_AXIAL)}
+    return refinement_markdown(strips, tubes)
+
+
 def main() -> int:
     sys.path.insert(0, str(ROOT / "tests"))
     from test_friction_tube import N_AXIAL, SETUP
@@ -31,7 +52,7 @@ def main() -> int:
 
     catalogue_strip = predict_strip([catalogue.get(n) for n in STRIP_DESIGNS])
     for key, table in (("findings", docs_table(strip, tubes, SETUP, N_AXIAL)), ("coarse-tubes", tubes_table(tubes)),
-                       ("strip", strip_markdown(catalogue_strip))):
+                       ("strip", strip_markdown(catalogue_strip)), ("contact-points", refinement())):
         begin, end = f"<!-- {key}:begin -->\n", f"<!-- {key}:end -->"
         text = text[:text.index(begin) + len(begin)] + table + text[text.index(end):]
         print(table)

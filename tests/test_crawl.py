@@ -284,13 +284,13 @@ def test_the_strip_table_of_ap():
     assert gap.anisotropy[1] == pytest.approx(float(one.anisotropy[0]), rel=1e-4)
     assert np.allclose(0.5 * (gap.info["mu_forward"] + gap.info["mu_backward"]), mu_k, rtol=STRIP_MU_RTOL)
     # docs/locomotion.md quotes these, to the printed digits
-    assert (round(float(gap.anisotropy[0]), 2), round(float(gap.anisotropy[-1]), 2)) == (1.05, 0.86)
+    assert (round(float(gap.anisotropy[0]), 2), round(float(gap.anisotropy[-1]), 2)) == (1.0, 0.97)
     assert round(float(gap.theta[-1]), 3) == 0.405
     assert round(C.default_stroke_mm(AP), 2) == 20.18 and round(C.stroke_range_mm(AP), 2) == 40.36
     half = C.crawl(AP, gap)
     full = C.crawl(AP, gap, C.stroke_range_mm(AP))
-    assert (round(half.efficiency, 5), half.direction) == (0.00095, "+x")
-    assert (round(full.efficiency, 3), full.direction) == (-0.024, "-x")
+    assert (round(half.efficiency, 4), half.direction) == (-0.0082, "-x")
+    assert (round(full.efficiency, 3), full.direction) == (-0.011, "-x")
     assert elapsed < 30.0
 
 

@@ -24,7 +24,7 @@ ROUND_OFF = 1e-9
 DOCS_DESIGNS, DOCS_N, DOCS_SEED = ("AP", "AN"), 16, 0
 #: What docs/friction.md prints of it, to the printed digits: mean, median, 2.5 and 97.5 percentiles,
 #: P(<1), samples that count and samples without a prediction.
-DOCS_TABLE = {"AP": (0.9544, 0.9644, 0.8843, 0.9856, 1.00, 15, 1), "AN": (0.8771, 0.9339, 0.6298, 0.9811, 1.00, 16, 0)}
+DOCS_TABLE = {"AP": (0.9725, 0.9738, 0.9456, 0.9883, 1.00, 16, 0), "AN": (0.923, 0.9314, 0.842, 0.9759, 1.00, 16, 0)}
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,10 @@ from kiriskin import catalogue
 from kiriskin.friction.params import DragSetup
 from kiriskin.friction.tube import predict_tube
 
-FLAT = DragSetup(open_mm=4.0, stroke_mm=4.0, roughness_rms=0.0)  # 8 increments per mm
+#: At the nodes (``subdivisions=1``): the 2 × 4 AP's few contact nodes stick and slip together, a block
+#: on a spring. (With facet points the skin slides at µk from its first slip: each of its many points
+#: carries little, and every increment carries each past its stick range.)
+FLAT = DragSetup(open_mm=4.0, stroke_mm=4.0, roughness_rms=0.0, subdivisions=1)  # 8 increments per mm
 N_AXIAL = 2
 #: The stiff-spring limit: a rod of 1e5 N/mm moves the tube by 1e-5 mm at 1 N, so its force is the
 #: rigid rod's to this fraction of the largest force.

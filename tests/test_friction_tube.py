@@ -238,18 +238,23 @@ def test_the_rod_balances_the_foams_whole_force_on_a_rough_foam(frictionless_rou
 @pytest.mark.slow
 def test_without_friction_the_drag_dissipates_only_what_snaps_release(frictionless_rough):
     """The energy account of a frictionless drag: the foam's work is the stored energy's change plus what
-    the snaps released; the mean rod force resists the motion both ways (nothing else can dissipate),
-    and the energy the increments create (their discretisation error) shrinks with the increment."""
+    the snaps released; over the up-and-down cycle the skin returns to its stored energy, so the rod's
+    net work is what the snaps released, and it is positive (nothing else can dissipate). A stroke's
+    own mean force need not resist it: a stroke may give back energy stored before it (measured on the
+    facet points: up −0.005 N, down −0.015 N, against 0.5 N with friction). The energy the increments
+    create (their discretisation error) shrinks with the increment."""
     fine, coarse = frictionless_rough[8.0], frictionless_rough[4.0]
     for p in (fine, coarse):
         assert p.energy.friction[-1] == 0.0
-        up, down = p.force_N[p.direction == 1], p.force_N[p.direction == -1]
-        assert up.mean() > 0 > down.mean()  # resists going up (+) and going down (-)
         e = p.energy
+        assert abs(e.stored[-1] - e.stored[0]) < ENERGY_CREATED_TOL * e.work[-1]  # back where it started
         travel = np.abs(np.diff(np.r_[0.0, p.displacement_mm]))
         work = float(np.sum(p.force_N * travel * np.where(p.direction == 1, 1.0, -1.0)))
-        # the rod's work at the increments' ends (rectangles) against the foam's work (trapezoids)
-        assert work == pytest.approx(e.work[-1], rel=0.15)
+        # the rod's work at the increments' ends (rectangles) against the foam's work (trapezoids): they
+        # differ by at most half the force's change times the travel, summed over the increments (the
+        # rod balances the foam's force: test above)
+        bound = 0.5 * float(np.sum(np.abs(np.diff(np.r_[0.0, p.force_N])) * travel))
+        assert abs(work - e.work[-1]) <= bound * (1 + 1e-6) + 1e-9
         assert e.released[-1] > 0
     assert fine.energy.created < 0.5 * coarse.energy.created
     assert fine.energy.created < ENERGY_CREATED_TOL
@@ -289,6 +294,22 @@ def test_the_docs_findings_table_is_the_codes(runs):
 
 
 @pytest.mark.slow
+def test_the_docs_contact_point_refinement_is_the_codes(runs):
+    """docs/friction.md's refinement study of the contact points is the strips' and this module's coarse
+    AP tube's at every subdivision count (regenerate: scripts/findings_table.py); the default's tube
+    is the ``runs`` fixture's."""
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "scripts"))
+    from findings_table import refinement
+
+    doc = (root / "docs" / "friction.md").read_text(encoding="utf-8")
+    assert _findings_block(doc, "contact-points") == refinement()
+
+
+@pytest.mark.slow
 def test_the_mirror_image_of_a_tube_drag_is_the_mirrored_design_dragged_the_other_way_first():
     """The mirror law for the tube: the mirrored design's tube is the reflection x -> -x of the design's, so
     on a flat foam the mirrored design dragged down first is the design dragged up first, reflected —
@@ -312,8 +333,10 @@ MIRROR_FORCE_TOL = 1e-5
 
 
 def test_the_drag_takes_the_kinetic_law_when_asked():
-    """``kinetic_persists`` reaches the drag's contact: on the 2 x 4 AP's 1 mm strokes the two laws differ."""
-    s = SETUP.with_(stroke_mm=1.0)
+    """``kinetic_persists`` reaches the drag's contact: on the 2 x 4 AP's 1 mm strokes with node contact the
+    two laws differ (on the facet points every increment carries every point past its stick range, and
+    the two laws agree)."""
+    s = SETUP.with_(stroke_mm=1.0, subdivisions=1)
     rest = predict_tube(catalogue.get("AP"), s, n_axial=2)
     kin = predict_tube(catalogue.get("AP"), s.with_(kinetic_persists=True), n_axial=2)
     assert rest.message == kin.message == ""

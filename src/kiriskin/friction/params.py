@@ -96,6 +96,13 @@ INCREMENTS_PER_CORRELATION: float = 8.0
 #: Largest drag increment (mm) whatever the roughness: the reversals and snaps of a flat foam's drag
 #: need it too (the 3 × 4 AP on the flat foam: 14 % of the work created at 2 per mm, 1.7 % at 8).
 MAX_INCREMENT_MM: float = 0.125
+#: Contact points per facet edge (:class:`~kiriskin.sim.contact.Contact`'s ``subdivisions``): the foam's
+#: pressure integrated over the skin's facets. Node contact (1) puts each node's tributary area at the
+#: node's depth — a pop-up tip pressed in carries a third of its flap at full depth — and overestimates
+#: the foam's force 16x (median over 32 study-d strips; 5x on the coarse AP tube); at 8 the strip's
+#: normal force is within 13 % (median) of 16 subdivisions and its anisotropy within 0.005, the coarse
+#: AP tube's within 16 % and 0.02, at the cost of node contact (docs/friction.md, refinement study).
+SUBDIVISIONS: int = 8
 
 
 def default_increments_per_mm(correlation_mm: float) -> float:
@@ -161,7 +168,7 @@ class DragSetup:
     increments_per_mm: float | None = None
     rate_mm_s: float = RATE_MM_S
     rod_stiffness: float | None = None
-    subdivisions: int = 1
+    subdivisions: int = SUBDIVISIONS
 
     def __post_init__(self) -> None:
         _positive("open_mm", self.open_mm, allow_zero=True)

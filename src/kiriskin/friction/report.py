@@ -76,6 +76,31 @@ def strip_markdown(r) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: The refinement study of the contact points (docs/friction.md): subdivisions per facet edge.
+REFINEMENT_SUBDIVISIONS: tuple[int, ...] = (1, 2, 4, 8, 16)
+
+
+def refinement_markdown(strips: dict, tubes: dict) -> str:
+    """The contact-point refinement study as a Markdown table: per subdivision count, the strip's
+    anisotropy and normal force of each design (``strips[s]``, a StripResult) and the coarse tube's
+    anisotropy and mean normal force (``tubes[s]``: ``{design: TubePrediction}``)."""
+    from kiriskin.friction.findings import tube_numbers
+
+    names = [d.name for d in next(iter(strips.values())).designs]
+    tnames = list(next(iter(tubes.values())))
+    head = (["subdivisions"] + [f"strip {n}: anisotropy, normal (N)" for n in names]
+            + [f"tube {n}: anisotropy, normal (N)" for n in tnames])
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for s in strips:
+        r = strips[s]
+        cells = [str(s)] + [f"{r.anisotropy[i]:.4f}, {r.normal_up_N[i]:.3f}" for i in range(len(names))]
+        for n in tnames:
+            t = tube_numbers(tubes[s][n])
+            cells.append(f"{t['anisotropy']:.4f}, {float(np.mean(tubes[s][n].normal_N)):.3f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def friction_map(out: Path) -> list[Path]:
     from kiriskin.maps import presets, store
     from kiriskin.maps.plots import plot_map
