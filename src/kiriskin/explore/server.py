@@ -1,7 +1,7 @@
 """The explorer's web server: the standard library's ``ThreadingHTTPServer``.
 
-Why not a web framework: the app is one page and eight GET endpoints that call
-:mod:`kiriskin.explore.api`; ``http.server`` does that in one small module with no new
+Why not a web framework: the app is one page and a handful of GET endpoints that
+call :mod:`kiriskin.explore.api` and :mod:`kiriskin.explore.motion`; ``http.server`` does that in one small module with no new
 dependency, threads per request, and nothing to configure. Routes:
 
 ================  ==========================================================
@@ -12,6 +12,8 @@ dependency, threads per request, and nothing to configure. Routes:
 ``/api/curves``   :func:`~kiriskin.explore.api.curves`
 ``/api/cut``      :func:`~kiriskin.explore.api.cut` (2D cut pattern)
 ``/api/download`` :func:`~kiriskin.explore.api.download` (TOML/JSON, SVG/DXF/PDF, GLB/STL/OBJ)
+``/api/friction`` :func:`~kiriskin.explore.motion.friction` (up/down drag on foam or in sand)
+``/api/crawl``    :func:`~kiriskin.explore.motion.crawl` (``kiriskin crawl --json``)
 ``/api/catalogue`` the catalogue designs
 ``/api/maps``, ``/api/map``, ``/api/map/pick``  saved maps under ``maps_dir``
 ================  ==========================================================
@@ -34,7 +36,7 @@ from pathlib import Path
 from urllib.parse import parse_qs, urlsplit
 
 from kiriskin.errors import KiriskinError
-from kiriskin.explore import api
+from kiriskin.explore import api, motion
 
 log = logging.getLogger(__name__)
 
@@ -122,6 +124,8 @@ class Handler(BaseHTTPRequestHandler):
             "state": lambda: api.state(query),
             "curves": lambda: api.curves(query),
             "cut": lambda: api.cut(query),
+            "friction": lambda: motion.friction(query),
+            "crawl": lambda: motion.crawl(query),
             "catalogue": lambda: api.catalogue_list(),
             "maps": lambda: api.maps_list(maps_dir),
             "map": lambda: api.map_view(maps_dir, query),

@@ -285,6 +285,20 @@ class StripResult:
 #: Keys of the shares of :class:`StripResult`: the panels, then the pop-ups of hinge types 1-4.
 SHARE_KEYS: tuple[str, ...] = ("panels", "1", "2", "3", "4")
 
+#: The strip's limits, in plain words (the module docstring; for outputs that carry their model's
+#: assumptions, as :data:`kiriskin.friction.sand.ASSUMPTIONS` does for the sand).
+ASSUMPTIONS: tuple[str, ...] = (
+    "periodic strip: one cell along the drag and one around with periodic images; forces per cell, no tube "
+    "bulge, no end caps",
+    "held opening: the cell rigidly opened to the tube's panel rotation at its opening (at most 0.9 min lam), "
+    "macro strains held, panel centres backed normal to the sheet, one pivot held by the rod",
+    "flat foam (its roughness not used) pressed into the tallest pop-up tip by the indentation; Coulomb "
+    "friction mu_s / mu_k",
+    "steady sliding: each direction slides from the same pressed state; forces at the slides' ends",
+    "the anisotropy is that of a held indentation: under a fixed load a flat Coulomb foam gives mu_k both ways "
+    "(docs/locomotion.md)",
+)
+
 
 def _contact(setup: StripSetup, strip: Strip):
     from kiriskin.sim.contact import Plane, tributary_area
