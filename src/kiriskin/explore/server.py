@@ -1,8 +1,9 @@
 """The explorer's web server: the standard library's ``ThreadingHTTPServer``.
 
 Why not a web framework: the app is one page and a handful of GET endpoints that
-call :mod:`kiriskin.explore.api` and :mod:`kiriskin.explore.motion`; ``http.server`` does that in one small module with no new
-dependency, threads per request, and nothing to configure. Routes:
+call :mod:`kiriskin.explore.api` and :mod:`kiriskin.explore.motion`; ``http.server`` does
+that in one small module with no new dependency, threads per request, and nothing to
+configure. Routes:
 
 ================  ==========================================================
 ``/``             the single page (``static/index.html``)
