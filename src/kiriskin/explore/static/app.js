@@ -123,10 +123,12 @@ async function run() {
 }
 
 // timings of the last update, for benchmarks and curious users (window.kiriskinStats)
-const stats = window.kiriskinStats = { updates: 0, lastRoundTripMs: null, lastDrawMs: null };
+const stats = window.kiriskinStats = { updates: 0, lastRoundTripMs: null, lastDrawMs: null,
+  motionUpdates: 0, lastFrictionMs: null, lastCrawlMs: null };
 
 async function update(what) {
   const t0 = performance.now();
+  if (what.design || what.fromServer) scheduleMotion();  // debounced, on its own requests
   const dq = designQuery();
   const query = Object.assign({}, dq, viewQuery());
   if (model.theta !== null && !what.resetTheta) query.theta = String(model.theta);
@@ -407,6 +409,151 @@ function drawCurves(cv, theta, admissible = true) {
   box.innerHTML = s + "</svg>";
 }
 
+// ------------------------------------------------------------------ friction & crawl (/api/friction, /api/crawl)
+// Debounced: a slider drag asks once it pauses for MOTION_DEBOUNCE_MS; one pair of requests in flight,
+// the latest design next (never a queue). The strip and the crawl's table take tens to hundreds of ms
+// cold (the server caches them), so the panel says "computing…" and the sliders never wait for it.
+const MOTION_DEBOUNCE_MS = 200;
+let motionTimer = null, motionInFlight = false, motionPending = false, motionWanted = 0;
+
+function motionQueries() {
+  const dq = designQuery();
+  const medium = $("medium").value;
+  const fq = Object.assign({}, dq, { medium }), cq = Object.assign({}, dq, { medium });
+  if (medium === "sand") {
+    for (const id of ["depth", "zeta"]) if ($(id).value !== "") { fq[id] = $(id).value; cq[id] = $(id).value; }
+  } else {
+    const n = $("ensemble").value;
+    if (n !== "" && n !== "0") fq.ensemble = n;
+    cq.basis = $("basis").value;
+  }
+  if ($("stroke").value !== "") cq.stroke = $("stroke").value;
+  if ($("cycles").value !== "") cq.cycles = $("cycles").value;
+  return [fq, cq];
+}
+
+function scheduleMotion() {
+  motionWanted += 1;
+  clearTimeout(motionTimer);
+  setMotionStatus("computing…", true);
+  motionTimer = setTimeout(() => { if (motionInFlight) motionPending = true; else runMotion(); }, MOTION_DEBOUNCE_MS);
+}
+
+function setMotionStatus(text, busy) {
+  const el = $("motion-status");
+  el.textContent = text;
+  el.className = "small" + (busy ? " busy" : "");
+  $("motion-box").dataset.busy = busy ? "true" : "false";
+}
+
+async function runMotion() {
+  motionInFlight = true;
+  motionPending = false;
+  const want = motionWanted;  // the answers are shown only if nothing newer was asked meanwhile
+  const current = () => want === motionWanted;
+  const [fq, cq] = motionQueries();
+  const t0 = performance.now();
+  const timed = (p, key) => p.then((v) => { stats[key] = performance.now() - t0; return v; },
+    (e) => { stats[key] = performance.now() - t0; return { error: e.message }; });
+  try {
+    // the friction (tens of ms) is shown as soon as it comes; the crawl (its table: hundreds of ms cold) after
+    const fr = timed(getJSON("/api/friction", fq), "lastFrictionMs");
+    const cr = timed(getJSON("/api/crawl", cq), "lastCrawlMs");
+    const f = await fr;
+    if (current()) showFriction(f);
+    const c = await cr;
+    if (current()) {
+      showCrawl(c);
+      showMotionNotes(f, c, [f.error && `friction: ${f.error}`, c.error && `crawl: ${c.error}`].filter(Boolean));
+      stats.motionUpdates += 1;
+      setMotionStatus(`${fq.medium}: friction ${Math.round(stats.lastFrictionMs)} ms, crawl ${Math.round(stats.lastCrawlMs)} ms`, false);
+    }
+  } finally {
+    motionInFlight = false;
+    if (motionPending) runMotion();
+  }
+}
+
+function showFriction(f) {
+  const sand = f.medium === "sand";
+  const unit = sand ? " N (the 5 × 4 tube)" : " N per cell";
+  const ok = !f.error && f.reason === null;
+  $("fr-up").textContent = ok ? fmt(f.up_N, 4) + unit : "—";
+  $("fr-down").textContent = ok ? fmt(f.down_N, 4) + unit : "—";
+  $("fr-up").dataset.value = ok ? JSON.stringify(f.up_N) : "null";
+  $("fr-down").dataset.value = ok ? JSON.stringify(f.down_N) : "null";
+  let a = ok ? fmt(f.anisotropy, 4) : "—";
+  if (ok && f.interval) {
+    const iv = f.interval;
+    a += ` — ensemble of ${iv.samples} (${iv.valid} valid, seed ${iv.seed}): mean ${fmt(iv.mean, 4)}, ` +
+      `95 % [${fmt(iv.lo95, 4)}, ${fmt(iv.hi95, 4)}], P(<1) ${fmt(iv.p_below_1, 2)}`;
+  }
+  if (ok && f.steady === false) a += " (not steady: the slide's force still changed)";
+  $("fr-aniso").textContent = a;
+  $("fr-aniso").dataset.value = ok ? JSON.stringify(f.anisotropy) : "null";
+  const nv = ok ? (sand ? f.lift_N : f.normal_N) : null;
+  $("fr-normal-label").textContent = sand ? "lift up / down (grains, +z)" : "foam normal force up / down";
+  $("fr-normal-up").textContent = nv ? fmt(nv.up, 4) + " N" : "—";
+  $("fr-normal-down").textContent = nv ? fmt(nv.down, 4) + " N" : "—";
+  $("fr-theta").textContent = ok ? `${fmt(f.theta, 4)} rad (the tube opened ${fmt(f.open_mm, 1)} mm)` : "—";
+  for (const way of ["up", "down"]) {
+    const row = $(`share-${way}`);
+    row.innerHTML = `<th>${way}</th>`;
+    for (const k of ["panels", "1", "2", "3", "4"]) {
+      const v = ok && f.shares ? f.shares[way][k] : null;
+      const td = document.createElement("td");
+      td.textContent = v === null || v === undefined ? "—" : `${(100 * v).toFixed(1)} %`;
+      if (k !== "panels" && v) td.style.borderBottom = `3px solid ${HINGE_COLOURS[+k - 1]}`;
+      row.appendChild(td);
+    }
+  }
+}
+
+function showCrawl(c) {
+  const ok = !c.error && c.reason === undefined;
+  const d = ok ? c.displacement_per_cycle_mm : null;
+  // on the flat Coulomb foam the load basis gives µk both ways: the honest answer is no crawl (docs/locomotion.md)
+  const hint = ok && c.direction === null && c.medium === "foam" && $("basis").value === "load"
+    ? " — under a fixed load the flat Coulomb foam resists alike both ways (µk); basis gap carries the strip's fixed-gap anisotropy"
+    : "";
+  $("cr-stride").textContent = !ok ? "—" : `${fmt(d, 4)} mm ` +
+    (c.direction === null ? "(no net motion)" : `towards ${c.direction}`) + `, ${fmt(c.speed_mm_s, 4)} mm/s at 1 Hz` + hint;
+  $("cr-stride").dataset.value = ok ? JSON.stringify(d) : "null";
+  $("cr-stride").dataset.direction = ok ? String(c.direction) : "";
+  $("cr-eff").textContent = ok ? fmt(c.efficiency, 6) : "—";
+  $("cr-stroke").textContent = ok ? `${fmt(c.stroke_mm, 2)} mm, ${c.cycles} cycles, ${c.medium}` : "—";
+  $("cr-anchor").textContent = ok ? `${fmt(c.anchor_fraction_extend, 4)} L / ${fmt(c.anchor_fraction_contract, 4)} L from the rear` : "—";
+}
+
+function showMotionNotes(f, c, errors) {
+  const reason = (!f.error && f.reason) || (!c.error && c.reason) || null;
+  $("motion-reason").hidden = !reason;
+  $("motion-reason").textContent = reason ? `no prediction: ${reason}` : "";
+  $("motion-error").hidden = !errors.length;
+  $("motion-error").textContent = errors.join("; ");
+  const ul = $("motion-assumptions");
+  ul.innerHTML = "";
+  const seen = new Set();
+  for (const a of [...(f.assumptions || []), ...(c.assumptions || [])]) {
+    if (seen.has(a)) continue;
+    seen.add(a);
+    const li = document.createElement("li");
+    li.textContent = a;
+    ul.appendChild(li);
+  }
+  for (const w of f.warnings || []) { const li = document.createElement("li"); li.textContent = `warning: ${w}`; ul.appendChild(li); }
+}
+
+function wireMotion() {
+  $("medium").addEventListener("change", () => {
+    const sand = $("medium").value === "sand";
+    for (const el of document.querySelectorAll("#motion-box .sand-only")) el.hidden = !sand;
+    for (const el of document.querySelectorAll("#motion-box .foam-only")) el.hidden = sand;
+    scheduleMotion();
+  });
+  for (const id of ["basis", "ensemble", "depth", "zeta", "stroke", "cycles"]) $(id).addEventListener("change", scheduleMotion);
+}
+
 // ------------------------------------------------------------------ map view
 let currentMap = null;
 const VIRIDIS = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
@@ -492,6 +639,7 @@ async function pickMap(ev) {
 // ------------------------------------------------------------------ wiring
 async function main() {
   buildSliders();
+  wireMotion();
   const cat = await getJSON("/api/catalogue", {});
   catalogue = cat.designs;
   for (const d of catalogue) {
