@@ -248,3 +248,47 @@ def test_explorer_shows_nm_flat_and_says_why(browser, app):
     assert page.locator("#geometry-error").is_visible()
     assert errors == []
     page.close()
+
+
+def _motion_done(page, count: int) -> None:
+    page.wait_for_function(f"window.kiriskinStats.motionUpdates >= {count} && "
+                           "document.getElementById('motion-box').dataset.busy === 'false'", timeout=60_000)
+
+
+def _shown(page, element_id: str):
+    import json
+
+    return json.loads(page.get_attribute(f"#{element_id}", "data-value"))
+
+
+@pytest.mark.slow
+def test_explorer_friction_panel_follows_the_design_and_the_medium(browser, app):
+    from kiriskin.explore import motion
+
+    page = browser.new_page()
+    errors = _watch(page)
+    page.goto(app.url + "?design=AP")
+    _loaded(page)
+    _motion_done(page, 1)
+    foam = motion.friction({"design": "AP"})
+    assert _shown(page, "fr-aniso") == foam["anisotropy"] and _shown(page, "fr-up") == foam["up_N"]
+    assert _shown(page, "cr-stride") == motion.crawl({"design": "AP", "basis": "load"})["displacement_per_cycle_mm"]
+    assert "no net motion" in page.inner_text("#cr-stride")  # the load basis on the flat foam: µk both ways
+    page.select_option("#medium", "sand")
+    _motion_done(page, 2)
+    sand = motion.friction({"design": "AP", "medium": "sand", "depth": "60", "zeta": "0.33"})
+    assert _shown(page, "fr-aniso") == sand["anisotropy"]
+    assert page.inner_text("#cr-stride").split(" mm")[0] == f"{motion.crawl({'design': 'AP', 'medium': 'sand'})['displacement_per_cycle_mm']:.4f}"
+    # a slider moves: the panel says it is computing, then shows the new design's sand drag
+    slider = page.locator("#s-lam2")
+    slider.focus()
+    for _ in range(3):
+        page.keyboard.press("ArrowRight")
+    page.wait_for_function("document.getElementById('motion-box').dataset.busy === 'true'")
+    _motion_done(page, 3)
+    lam2 = slider.input_value()
+    moved = motion.friction({"family": "asymmetric", "wx": "0", "wy": "0", "l": "0.2,0.7,0.2,0.7",
+                             "lam": f"0.45,{lam2},0.45,0.45", "medium": "sand", "depth": "60", "zeta": "0.33"})
+    assert _shown(page, "fr-aniso") == moved["anisotropy"] != sand["anisotropy"]
+    assert errors == []
+    page.close()
