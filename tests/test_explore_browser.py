@@ -278,7 +278,8 @@ def test_explorer_friction_panel_follows_the_design_and_the_medium(browser, app)
     _motion_done(page, 2)
     sand = motion.friction({"design": "AP", "medium": "sand", "depth": "60", "zeta": "0.33"})
     assert _shown(page, "fr-aniso") == sand["anisotropy"]
-    assert page.inner_text("#cr-stride").split(" mm")[0] == f"{motion.crawl({'design': 'AP', 'medium': 'sand'})['displacement_per_cycle_mm']:.4f}"
+    stride = motion.crawl({"design": "AP", "medium": "sand"})["displacement_per_cycle_mm"]
+    assert _shown(page, "cr-stride") == stride and page.inner_text("#cr-stride").startswith(f"{stride:.4f} mm")
     # a slider moves: the panel says it is computing, then shows the new design's sand drag
     slider = page.locator("#s-lam2")
     slider.focus()
