@@ -36,12 +36,19 @@ EvalFunc = Callable[..., dict[str, np.ndarray]]
 class Option:
     """One keyword option of an evaluator: its allowed values (strings), the first the default.
 
+    ``parse`` makes a free-valued option (a depth, a fraction): it takes the given string and
+    returns the value's canonical string, or raises :class:`~kiriskin.errors.KiriskinError`
+    naming the option; ``choices`` are then the default and suggested values only.
+
     >>> Option(("periodic", "single-cell")).default
     'periodic'
+    >>> Option(("60",), parse=lambda v: format(float(v), "g")).value("60.0")
+    '60'
     """
 
     choices: tuple[str, ...]
     help: str = ""
+    parse: Callable[[str], str] | None = None
 
     def __post_init__(self) -> None:
         if not self.choices:
@@ -51,6 +58,16 @@ class Option:
     @property
     def default(self) -> str:
         return self.choices[0]
+
+    def value(self, given: str, name: str = "option", evaluator: str = "") -> str:
+        """``given`` checked: one of ``choices``, or (with ``parse``) its canonical form."""
+        value = str(given)
+        if self.parse is not None:
+            return self.parse(value)
+        if value not in self.choices:
+            raise KiriskinError(f"evaluator option {name!r} of {evaluator!r} must be one of {list(self.choices)}, "
+                                f"got {value!r}")
+        return value
 
 
 @dataclass(frozen=True)
@@ -78,6 +95,10 @@ class Evaluator:
     options: Mapping[str, Option] = field(default_factory=dict)
     #: the variables a map of this evaluator draws when none are named (``kiriskin map --png``)
     plot: tuple[str, ...] = ()
+    #: a check of the options given together (``{name: value}`` as given, before the defaults are
+    #: filled in): raises :class:`~kiriskin.errors.KiriskinError` naming the options that do not go
+    #: together (an option of one medium given with another)
+    check: Callable[[Mapping[str, str]], None] | None = None
 
     def resolve_options(self, options: "Mapping[str, str] | tuple[tuple[str, str], ...]" = ()) -> dict[str, str]:
         """Every declared option's value: ``options`` checked (names and values), defaults filled in.
@@ -95,11 +116,9 @@ class Evaluator:
                                 f"(the options of evaluator {self.name!r})")
         out = {}
         for name, opt in self.options.items():
-            value = str(given.get(name, opt.default))
-            if value not in opt.choices:
-                raise KiriskinError(f"evaluator option {name!r} of {self.name!r} must be one of {list(opt.choices)}, "
-                                    f"got {value!r}")
-            out[name] = value
+            out[name] = opt.value(given[name], name, self.name) if name in given else opt.default
+        if self.check is not None:
+            self.check({k: out[k] for k in given})
         return out
 
 
