@@ -344,3 +344,79 @@ def test_cli_refuses_a_stroke_past_the_range_and_ineffective_options(capsys):
     assert rc == 2 and "design must satisfy" in err
     rc, _, err = run(capsys, "crawl", "AP", "--friction", "forward=1,backward=2", "--gif", "x.png", "-q")
     assert rc == 2 and "--gif" in err
+
+
+# ------------------------------------------------------------------ in sand
+#: The issue: a friction table in under 30 s; a sand table (ten RFT drags of the buried tube)
+#: measured 0.3 s here, so a few seconds is the bound.
+SAND_TABLE_SECONDS = 5.0
+#: The sand table against predict_sand's drag of the whole tube: the same numbers, rescaled.
+SAND_TABLE_RTOL = 1e-12
+
+
+def test_a_sand_crawl_of_ap_goes_the_way_of_its_drag():
+    from kiriskin.friction.sand import Sand, predict_sand
+
+    stroke = C.default_stroke_mm(AP)
+    start = time.perf_counter()
+    table = T.sand_table(AP, Sand(), theta_top=T.theta_of_stroke(AP, stroke))
+    elapsed = time.perf_counter() - start
+    assert elapsed < SAND_TABLE_SECONDS
+    assert table.medium == "sand" and table.theta[-1] == pytest.approx(T.theta_of_stroke(AP, stroke))
+    # friction per mm of skin at rest = the buried tube's whole drag over its rest length
+    r = predict_sand(AP, Sand(), theta=float(table.theta[4]))
+    L = T.tube_length_mm(AP)
+    assert table.forward[4] * L == pytest.approx(abs(r.up_N), rel=SAND_TABLE_RTOL)
+    assert table.backward[4] * L == pytest.approx(abs(r.down_N), rel=SAND_TABLE_RTOL)
+    res = C.crawl(AP, table, stroke, cycles=2)
+    diff = np.sign(table.backward - table.forward)
+    assert np.all(diff == diff[0]) and diff[0] != 0  # AP in sand: one direction drags more at every opening
+    assert np.sign(res.efficiency) == diff[0] and res.direction == ("+x" if diff[0] > 0 else "-x")
+    # uniform strain: the stride is the stroke's integral of (f- - f+)/(f+ + f-) at the opening
+    eps = stroke / L
+
+    def share(u):
+        f, b = table(T.theta_of_strain(AP, u * eps))
+        return (b - f) / (b + f)
+
+    assert res.efficiency == pytest.approx(quad(share, 0.0, 1.0)[0], rel=QUADRATURE_RTOL)
+    # the mirror image trades forward and backward drag: it burrows the other way, as far
+    mirror = AP.mirrored()
+    rm = C.crawl(mirror, T.sand_table(mirror, Sand(), theta_top=T.theta_of_stroke(mirror, stroke)), stroke)
+    assert rm.efficiency == pytest.approx(-res.efficiency, rel=1e-6)
+
+
+def test_a_design_that_is_its_own_mirror_does_not_burrow_and_zeta_only_scales():
+    from kiriskin.friction.sand import Sand
+
+    sn = catalogue.get("SN")
+    res = C.crawl(sn, T.sand_table(sn), cycles=2)
+    assert abs(res.efficiency) <= ROUND_OFF and res.direction is None
+    # zeta scales both directions' drag alike: the table scales, the stride does not change
+    a, b = T.sand_table(AP, Sand(zeta=0.2)), T.sand_table(AP, Sand(zeta=0.4))
+    assert np.allclose(b.forward, 2 * a.forward, rtol=1e-12) and np.allclose(b.backward, 2 * a.backward, rtol=1e-12)
+    assert C.crawl(AP, a).efficiency == pytest.approx(C.crawl(AP, b).efficiency, rel=1e-9)
+
+
+def test_cli_crawl_in_sand(capsys):
+    from kiriskin.friction.sand import ASSUMPTIONS
+
+    rc, out, err = run(capsys, "crawl", "AP", "--medium", "sand", "--depth", "70", "--cycles", "2", "--json", "-q")
+    assert rc == 0, err
+    rec = json.loads(out)
+    assert set(rec) == KEYS and rec["medium"] == "sand" and rec["cycles"] == 2
+    assert set(ASSUMPTIONS) <= set(rec["assumptions"]) and any("70 mm below" in a for a in rec["assumptions"])
+    from kiriskin.friction.sand import Sand
+
+    ref = C.crawl(AP, T.sand_table(AP, Sand(depth_mm=70.0), theta_top=T.theta_of_stroke(AP, C.default_stroke_mm(AP))))
+    assert rec["efficiency"] == pytest.approx(ref.efficiency, rel=1e-12)
+    # a depth not below the opened tube's radius, the sand's options on the foam, the foam's in sand
+    rc, _, err = run(capsys, "crawl", "AP", "--medium", "sand", "--depth", "30", "-q")
+    assert rc == 2 and err.count("--depth must satisfy > the opened tube's outer radius") == 1
+    rc, _, err = run(capsys, "crawl", "AP", "--medium", "sand", "--zeta", "0", "-q")
+    assert rc == 2 and "--zeta must satisfy" in err
+    rc, _, err = run(capsys, "crawl", "AP", "--depth", "80", "-q")
+    assert rc == 2 and "--depth apply to --medium sand only" in err
+    for opt in (["--basis", "gap"], ["--preload", "1"], ["--friction", "forward=1,backward=2"]):
+        rc, _, err = run(capsys, "crawl", "AP", "--medium", "sand", *opt, "-q")
+        assert rc == 2 and f"{opt[0]} apply to the foam, not to --medium sand" in err

@@ -4,6 +4,7 @@
 
     kiriskin crawl AP [--stroke MM] [--cycles 10] [--frequency 1] [--preload 0] [--sections 50]
                       [--basis load|gap] [--friction forward=F,backward=F] [--strain uniform|tube]
+                      [--medium foam|sand] [--depth MM] [--zeta Z]
                       [--json] [--csv FILE] [--png FILE] [--gif FILE]
 
 A linear actuator inside the tube stretches the skin by ``--stroke`` and lets it return, ``--cycles``
@@ -11,10 +12,18 @@ times; the friction of each part of the skin, forward and backward, decides wher
 (:mod:`kiriskin.locomotion.crawl`). The friction per mm comes from the periodic strip on the foam,
 tabulated over the opening once (:func:`kiriskin.locomotion.table.strip_table`; ``--basis`` the
 ratio it takes, ``--preload`` a normal force added to the skin's weight), or is given constant by
-``--friction forward=F,backward=F`` (N per mm of skin; forward resists the skin moving +x).
+``--friction forward=F,backward=F`` (N per mm of skin; forward resists the skin moving +x). With
+``--medium sand`` the tube is buried with its axis at ``--depth`` in dry grains and the friction
+is granular RFT's drag of the buried tube, forward and backward
+(:func:`kiriskin.locomotion.table.sand_table`; docs/sand.md): the burrowing stride.
 """
 
+
 from __future__ import annotations
+
+#: Options of the sand only, (flag, dest); and of the foam's strip only (refused with --medium sand).
+SAND_ONLY = (("--depth", "depth_mm"), ("--zeta", "zeta"))
+FOAM_ONLY = (("--preload", "preload"), ("--basis", "basis"), ("--friction", "friction"))
 
 
 def register(sub) -> None:
@@ -40,6 +49,16 @@ def register(sub) -> None:
                         "normal force (Coulomb under the skin's load; µk both ways on the flat foam), gap: over the "
                         "mean normal force at the strip's held indentation (the drag test's fixed-gap anisotropy); "
                         "default load (docs/locomotion.md)")
+    from kiriskin.friction import sand as S
+
+    p.add_argument("--medium", choices=("foam", "sand"), default="foam",
+                   help="the ground: foam (the strip's flat foam, the default) or sand (the tube buried with its axis "
+                        "at --depth in dry grains, granular resistive force theory; docs/sand.md)")
+    p.add_argument("--depth", type=float, default=None, dest="depth_mm", metavar="MM",
+                   help=f"--medium sand: depth of the tube's axis below the sand's surface, mm (default {S.DEPTH_MM:g}; "
+                        "more than the opened tube's outer radius)")
+    p.add_argument("--zeta", type=float, default=None, metavar="Z",
+                   help=f"--medium sand: the sand's RFT scale zeta, N/cm^3 (default {S.ZETA:g})")
     p.add_argument("--sections", type=int, default=C.SECTIONS, metavar="N",
                    help=f"sections of the skin along its axis (default {C.SECTIONS})")
     p.add_argument("--strain", choices=C.STRAINS, default="uniform",
@@ -114,6 +133,46 @@ def _check_outputs(args) -> None:
         raise bad_value("--gif", "a file name ending in .gif", args.gif)
 
 
+def _sand(args):
+    """``--medium sand``: the bed of ``--depth``, ``--zeta`` (the foam's options refused by name);
+    None for the foam (the sand's options refused by name)."""
+    from kiriskin.errors import DesignError
+
+    if args.medium != "sand":
+        given = [flag for flag, dest in SAND_ONLY if getattr(args, dest) is not None]
+        if given:
+            raise DesignError(f"{', '.join(given)} apply to --medium sand only: add --medium sand or drop them")
+        return None
+    given = [flag for flag, dest in FOAM_ONLY if getattr(args, dest) is not None]
+    if given:
+        raise DesignError(f"{', '.join(given)} apply to the foam, not to --medium sand (the tube buried in grains): "
+                          "drop them or drop --medium sand")
+    from kiriskin.friction.medium import medium_from_name
+
+    with _as_options():
+        return medium_from_name("sand", **{k: getattr(args, k) for k in ("depth_mm", "zeta")
+                                           if getattr(args, k) is not None})
+
+
+def _as_options():
+    """Errors of the sand's parameters under their options' names (``depth_mm must`` -> ``--depth must``)."""
+    import contextlib
+    import re
+
+    from kiriskin.errors import DesignError
+
+    flag = {dest: f for f, dest in SAND_ONLY}
+
+    @contextlib.contextmanager
+    def renamed():
+        try:
+            yield
+        except DesignError as exc:
+            raise type(exc)(re.sub(r"^(depth_mm|zeta) must", lambda m: flag[m[1]] + " must", str(exc))) from None
+
+    return renamed()
+
+
 def run(args) -> int:
     from kiriskin.designio import load_one
     from kiriskin.errors import DesignError, bad_value
@@ -128,6 +187,7 @@ def run(args) -> int:
         raise bad_value("--frequency", "> 0 and finite (Hz)", args.frequency)
     if args.preload is not None and not (0 <= args.preload < float("inf")):
         raise bad_value("--preload", ">= 0 and finite (N)", args.preload)
+    sand = _sand(args)
     table = None
     if args.friction is not None:
         table = parse_friction(args.friction)
@@ -139,7 +199,13 @@ def run(args) -> int:
     T.require_mechanism(design)
     stroke = None if args.stroke_mm is None else C.check_stroke(design, args.stroke_mm, name="--stroke")
     tick = _progress(args, design.label())
-    if table is None:
+    if sand is not None:
+        # uniform strain: the openings the stroke reaches; the tube's strain may open a section further
+        top = (T.theta_of_stroke(design, C.default_stroke_mm(design) if stroke is None else stroke)
+               if args.strain == "uniform" else None)
+        with _as_options():
+            table = T.sand_table(design, sand, theta_top=top)
+    elif table is None:
         table = T.strip_table(design, preload_N=args.preload or 0.0, basis=args.basis or "load")
     tick(0.5 if args.strain == "tube" else 0.9)
     strain = args.strain

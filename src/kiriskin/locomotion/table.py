@@ -215,6 +215,12 @@ def theta_of_strain(design: Design, eps):
     return ax - np.arccos(np.clip((1.0 + e) / r, -1.0, 1.0))
 
 
+def theta_of_stroke(design: Design, stroke_mm: float, n_axial: int = N_AXIAL) -> float:
+    """The opening (rad) of a tube of ``n_axial`` cells stretched uniformly by ``stroke_mm``: the
+    largest a uniform-strain crawl of that stroke reaches (the top of its sand table)."""
+    return float(theta_of_strain(design, float(stroke_mm) / tube_length_mm(design, n_axial)))
+
+
 def tube_length_mm(design: Design, n_axial: int = N_AXIAL, *, panel_mm: float | None = None) -> float:
     """Rest length (mm) of a tube of ``n_axial`` cells, ``2 n_axial Lx`` (the simulator's size rule)."""
     from kiriskin.friction.params import SKIN_PRESET
@@ -258,32 +264,69 @@ def strip_table(design: Design, *, drag=None, openings: int = TABLE_OPENINGS, pr
     """The friction table of ``design`` on the foam from the periodic strip (module docstring): one
     :func:`~kiriskin.friction.strip.predict_strip` call over :func:`table_openings`; ``drag`` the
     contact parameters (:class:`~kiriskin.friction.params.DragSetup`), ``basis`` the ratio."""
+    require_mechanism(design)
+    t = strip_tables([design], drag=drag, openings=openings, preload_N=preload_N, n_axial=n_axial, n_circ=n_circ,
+                     basis=basis, preset=preset, indentation_mm=indentation_mm)[0]
+    if isinstance(t, AnalysisError):
+        raise t
+    return t
+
+
+def strip_tables(designs: Sequence[Design], *, drag=None, openings: int = TABLE_OPENINGS, preload_N: float = 0.0,
+                 n_axial: int = N_AXIAL, n_circ: int = N_CIRC, basis: str = "load", preset=None,
+                 indentation_mm: float | None = None) -> list:
+    """:func:`strip_table` of many designs in **one** batched strip solve (every design repeated at
+    its :func:`table_openings`): one entry per design, its :class:`TabulatedFriction` or the
+    :class:`~kiriskin.errors.AnalysisError` that says why it has none (no global mechanism, no
+    positive εx, the strip gave a friction at fewer than two openings). A design map's foam tables."""
     from kiriskin.friction.params import SKIN_PRESET, DragSetup
     from kiriskin.friction.strip import StripSetup, predict_strip
 
-    require_mechanism(design)
     if basis not in BASES:
         raise bad_value("basis", " or ".join(repr(b) for b in BASES), basis)
     drag = DragSetup() if drag is None else drag
+    preset = SKIN_PRESET if preset is None else preset
     kw = {} if indentation_mm is None else {"indentation_mm": indentation_mm}
-    th = table_openings(design, openings)
-    r = predict_strip([design] * len(th), StripSetup(drag=drag, **kw), preset=SKIN_PRESET if preset is None else preset,
-                      thetas=th)
-    up, down = np.abs(r.up_N), np.abs(r.down_N)
-    n_up, n_down = np.abs(r.normal_up_N), np.abs(r.normal_down_N)
+    out: list = [None] * len(designs)
+    todo, ths = [], []
+    for k, d in enumerate(designs):
+        try:
+            require_mechanism(d)
+        except AnalysisError as exc:
+            out[k] = exc
+            continue
+        todo.append(k)
+        ths.append(table_openings(d, openings))
+    if not todo:
+        return out
+    r = predict_strip([designs[k] for k, th in zip(todo, ths) for _ in th], StripSetup(drag=drag, **kw),
+                      preset=preset, thetas=np.concatenate(ths))
+    start = 0
+    for k, th in zip(todo, ths):
+        sl = slice(start, start + len(th))
+        start += len(th)
+        out[k] = _strip_rows(designs[k], th, r.up_N[sl], r.down_N[sl], r.normal_up_N[sl], r.normal_down_N[sl],
+                             r.steady[sl], basis=basis, preload_N=preload_N, n_axial=n_axial, n_circ=n_circ,
+                             material=preset.material)
+    return out
+
+
+def _strip_rows(design: Design, th, up, down, n_up, n_down, steady, *, basis: str, preload_N: float, n_axial: int,
+                n_circ: int, material):
+    """One design's table from its rows of the strip's result (or the AnalysisError saying why not)."""
+    up, down = np.abs(up), np.abs(down)
+    n_up, n_down = np.abs(n_up), np.abs(n_down)
     ok = np.isfinite(up) & np.isfinite(down) & (n_up > 0) & (n_down > 0)
     if ok.sum() < 2:
-        raise AnalysisError(f"the strip gave a friction at {int(ok.sum())} of {len(th)} openings of "
-                            f"{design.label()}: no table")
+        return AnalysisError(f"the strip gave a friction at {int(ok.sum())} of {len(th)} openings of "
+                             f"{design.label()}: no table")
     if basis == "load":
         mu_f, mu_b = up / np.where(ok, n_up, 1.0), down / np.where(ok, n_down, 1.0)
     else:
         mean = 0.5 * (n_up + n_down)
         mu_f, mu_b = up / np.where(ok, mean, 1.0), down / np.where(ok, mean, 1.0)
-    w = normal_load_per_mm(design, n_axial=n_axial, n_circ=n_circ, preload_N=preload_N,
-                           material=(SKIN_PRESET if preset is None else preset).material)
-    own = normal_load_per_mm(design, n_axial=n_axial, n_circ=n_circ,
-                             material=(SKIN_PRESET if preset is None else preset).material)
+    w = normal_load_per_mm(design, n_axial=n_axial, n_circ=n_circ, preload_N=preload_N, material=material)
+    own = normal_load_per_mm(design, n_axial=n_axial, n_circ=n_circ, material=material)
     ratio = ("each direction's drag over its own normal force (on a flat Coulomb foam: µk both ways)"
              if basis == "load" else
              "each direction's drag over the mean normal force of the two directions at the strip's held "
@@ -298,8 +341,56 @@ def strip_table(design: Design, *, drag=None, openings: int = TABLE_OPENINGS, pr
         f"friction held at the table's end values outside θ = {th[ok][0]:.4g} to {th[ok][-1]:.4g} rad "
         "(the closed skin takes the smallest opening's)",
     )
-    if not np.all(r.steady[ok]):
-        assumptions += (f"the strip did not reach steady sliding at {int((~r.steady[ok]).sum())} opening(s)",)
+    if not np.all(steady[ok]):
+        assumptions += (f"the strip did not reach steady sliding at {int((~steady[ok]).sum())} opening(s)",)
     return TabulatedFriction(th[ok], mu_f[ok] * w, mu_b[ok] * w, "foam", assumptions,
                              info={"basis": basis, "mu_forward": mu_f[ok], "mu_backward": mu_b[ok],
-                                   "load_N_per_mm": w, "steady": r.steady[ok]})
+                                   "load_N_per_mm": w, "steady": steady[ok]})
+
+
+def sand_table(design: Design, sand=None, *, openings: int = TABLE_OPENINGS, theta_top: float | None = None,
+               n_axial: int = N_AXIAL, n_circ: int = N_CIRC, preset=None, panels: bool = True) -> TabulatedFriction:
+    """The friction table of ``design``'s tube buried in ``sand`` (:class:`~kiriskin.friction.sand.Sand`,
+    default bed): granular RFT's drag of the buried tube moving forward (+x) and backward (−x)
+    (:func:`~kiriskin.friction.sand.sand_drag_per_mm`, per mm of the opened tube), sampled by
+    :func:`tabulate` at ``openings`` openings from ``TABLE_THETA_START · top`` to ``top``
+    (``theta_top``, e.g. the opening a crawl's stroke reaches; ``None``: the strip table's
+    ``min(θ*, THETA_CAP · min λ)``).
+
+    No load or weight enters: the grains' stress grows with depth, not with the skin's weight. The
+    drag per mm of opened tube is turned into friction per mm of skin at rest (the crawl's material
+    length) by the opened length over the rest length, ``1 + εx(θ)``: a factor common to both
+    directions, so the anisotropy is the sand's. A ``sand.depth_mm`` not beyond the tube's outer
+    radius at the table's largest opening is refused (the error names ``depth_mm``)."""
+    from kiriskin.friction.params import SKIN_PRESET
+    from kiriskin.friction.sand import ASSUMPTIONS, Sand, sand_drag_per_mm
+
+    require_mechanism(design)
+    sand = Sand() if sand is None else sand
+    if not isinstance(sand, Sand):
+        raise bad_value("sand", "a kiriskin.friction.sand.Sand", type(sand).__name__)
+    preset = SKIN_PRESET if preset is None else preset
+    if theta_top is None:
+        th = table_openings(design, openings)
+    else:
+        top = float(theta_top)
+        if not (np.isfinite(top) and top > 0):
+            raise bad_value("theta_top", "> 0 and finite (rad)", theta_top)
+        if int(openings) != openings or openings < 2:
+            raise bad_value("openings", "an integer >= 2", openings)
+        th = np.linspace(TABLE_THETA_START * top, top, int(openings))
+
+    def per_mm_of_skin(theta):
+        f, b = sand_drag_per_mm(design, sand, theta, n_axial=n_axial, n_circ=n_circ, preset=preset, panels=panels)
+        stretch = 1.0 + strain_of_theta(design, theta)
+        return f * stretch, b * stretch
+
+    notes = (f"sand: the tube's axis {sand.depth_mm:g} mm below a flat surface of dry grains, RFT scale zeta "
+             f"{sand.zeta:g} N/cm^3" + ("" if panels else ", the pop-ups alone (panels' in-plane drag left out)"),
+             "friction per mm of skin: the buried tube's RFT drag forward and backward at the opening, over its "
+             "rest length (no load or weight: the grains' stress grows with depth)",
+             f"friction held at the table's end values outside θ = {th[0]:.4g} to {th[-1]:.4g} rad "
+             "(the closed skin takes the smallest opening's)")
+    t = tabulate(per_mm_of_skin, th, medium="sand", assumptions=notes + tuple(ASSUMPTIONS))
+    return TabulatedFriction(t.theta, t.forward, t.backward, t.medium, t.assumptions,
+                             info={"depth_mm": float(sand.depth_mm), "zeta": float(sand.zeta), "panels": bool(panels)})
