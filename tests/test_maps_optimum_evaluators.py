@@ -49,3 +49,10 @@ def test_an_objective_undefined_everywhere_is_named_as_such(capsys):
     assert main(["optimum", "study-b", "--maximize", "1/0", "--resolution", "4"]) == 2
     err = capsys.readouterr().err
     assert "is not a finite number at any of the" in err and "no feasible point" not in err
+
+
+def test_the_continuous_polish_needs_no_mechanism_flags_either(no_flags_evaluator):
+    """SLSQP's constraints read ``positive``, which such evaluators do not return (a KeyError before)."""
+    study = presets.with_evaluator(presets.get("study-d", 5), no_flags_evaluator)
+    best = optimum(study, maximize="score", refinements=1, continuous=True)
+    assert 0.5 < best.value < 1.0 and best.params["lam2"] == pytest.approx(best.value)

@@ -216,7 +216,8 @@ def _polish(prob: _Problem, study: Study, x0, lo, hi, best):
         parts = [margins(fam, p["wx"] * Lx, p["wy"] * Ly, l, lam, Lx, Ly).ravel()]
         res = evaluate_study_points(study, p)
         ns = {**p, **res}
-        parts.append(np.array([1.0 if res["positive"][0] else -1.0]))
+        # evaluators without the kinematic flags (e.g. "friction", "crawl") mark such points NaN (f's fallback)
+        parts.append(np.array([1.0 if res.get("positive", np.ones(1, bool))[0] else -1.0]))
         for c in prob.cons:
             ms = c.margins(ns)
             if ms is not None:
