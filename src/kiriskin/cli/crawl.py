@@ -55,8 +55,8 @@ def register(sub) -> None:
                    help="the ground: foam (the strip's flat foam, the default) or sand (the tube buried with its axis "
                         "at --depth in dry grains, granular resistive force theory; docs/sand.md)")
     p.add_argument("--depth", type=float, default=None, dest="depth_mm", metavar="MM",
-                   help=f"--medium sand: depth of the tube's axis below the sand's surface, mm (default {S.DEPTH_MM:g}; "
-                        "more than the opened tube's outer radius)")
+                   help=f"--medium sand: depth of the tube's axis below the sand's surface, mm (default "
+                        f"{S.DEPTH_MM:g}; more than the opened tube's outer radius)")
     p.add_argument("--zeta", type=float, default=None, metavar="Z",
                    help=f"--medium sand: the sand's RFT scale zeta, N/cm^3 (default {S.ZETA:g})")
     p.add_argument("--sections", type=int, default=C.SECTIONS, metavar="N",

@@ -26,9 +26,11 @@ def register(sub) -> None:
     p.add_argument("--pdf", metavar="FILE", help="also draw the map as PDF")
     p.add_argument("--progress", action="store_true", help="show a progress bar even when not on a terminal")
     p.add_argument("--evaluate", metavar="EVALUATOR", default=None,
-                   help="point evaluator instead of the study's own (kinematics, mechanism, friction)")
+                   help="point evaluator instead of the study's own (kinematics, mechanism, friction, "
+                        "friction-ensemble, crawl)")
     p.add_argument("--evaluator-option", metavar="NAME=VALUE", action="append", default=[],
-                   help="option of the evaluator (repeatable), e.g. boundary=single-cell for mechanism")
+                   help="option of the evaluator (repeatable), e.g. boundary=single-cell for mechanism, "
+                        "medium=sand for crawl")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON line")
     p.add_argument("--wait", action="store_true", default=argparse.SUPPRESS,
                    help="if another run is writing the same --out, wait for it (default: refuse at once; "

@@ -22,9 +22,11 @@ def register(sub) -> None:
     p.add_argument("--no-continuous", action="store_true", help="grid refinement only, no SLSQP polish")
     p.add_argument("--json", action="store_true", help='print {"params": {...}, "value": ...}')
     p.add_argument("--evaluate", metavar="EVALUATOR", default=None,
-                   help="point evaluator instead of the study's own (kinematics, mechanism, friction)")
+                   help="point evaluator instead of the study's own (kinematics, mechanism, friction, "
+                        "friction-ensemble, crawl)")
     p.add_argument("--evaluator-option", metavar="NAME=VALUE", action="append", default=[],
-                   help="option of the evaluator (repeatable), e.g. boundary=single-cell for mechanism")
+                   help="option of the evaluator (repeatable), e.g. boundary=single-cell for mechanism, "
+                        "medium=sand for crawl")
     p.set_defaults(func=run)
 
 

@@ -134,7 +134,8 @@ def register(evaluator: Evaluator) -> Evaluator:
 #: Evaluators of the layers above the maps, registered by their own module when it is imported:
 #: name -> that module (imported on the first :func:`get` of the name, so the maps import nothing above
 #: them and a Dask worker finds the evaluator by name too).
-PLUGINS: dict[str, str] = {"friction": "kiriskin.friction.map_eval", "friction-ensemble": "kiriskin.friction.map_eval"}
+PLUGINS: dict[str, str] = {"friction": "kiriskin.friction.map_eval", "friction-ensemble": "kiriskin.friction.map_eval",
+                           "crawl": "kiriskin.locomotion.map_eval"}
 
 
 def get(name: str) -> Evaluator:
