@@ -113,9 +113,15 @@ def test_foam_maps_gap_and_load_against_direct_crawls():
     ref = C.crawl(design, T.strip_table(design, basis="gap"))
     assert abs(ref.efficiency) > 100 * FOAM_BATCH_ATOL
     assert float(eff[i, j]) == pytest.approx(ref.efficiency, abs=FOAM_BATCH_ATOL)
-    load = evaluate_points("asymmetric", {k: np.repeat(v, 2) for k, v in point_of(design).items()},
-                           evaluator="crawl")
-    assert np.all(np.abs(load["efficiency"]) < C.ZERO_MOTION_TOL)
+    # the load basis at every point with a stride: no crawl on the flat foam
+    designs = [study.design_at({"lam2": float(ds["lam2"][a]), "lam1": float(ds["lam1"][b])}) for a, b in finite]
+    pts = {k: np.array([base_values(d)[k] for d in designs]) for k in base_values(designs[0])}
+    load = evaluate_points("asymmetric", pts, evaluator="crawl")
+    assert np.all(np.isfinite(load["efficiency"])) and np.all(np.abs(load["efficiency"]) < C.ZERO_MOTION_TOL)
+    # docs/locomotion.md quotes these (study-d at resolution 3), to the printed digits
+    assert len(finite) == 4
+    assert round(float(eff[0, 1]), 4) == -0.0181 and round(float(eff[1, 0]), 4) == 0.0168
+    assert abs(eff[0, 0]) < C.ZERO_MOTION_TOL and abs(eff[1, 1]) < C.ZERO_MOTION_TOL
 
 
 def test_the_optimum_of_the_sand_stride():
@@ -125,6 +131,11 @@ def test_the_optimum_of_the_sand_stride():
     best = optimum(study, maximize="efficiency", refinements=1, num=3, continuous=False)
     grid = store.run(study, workers=1, progress=False)["efficiency"].values
     assert best.value >= np.nanmax(grid) > 0
+    # docs/locomotion.md quotes these (study-d at resolution 3), to the printed digits: the two designs
+    # that crawl on the foam burrow the other way, 30 times less
+    assert round(float(grid[0, 1]), 5) == 0.00053 and round(float(grid[1, 0]), 5) == -0.00053
+    assert abs(grid[0, 0]) < C.ZERO_MOTION_TOL and abs(grid[1, 1]) < C.ZERO_MOTION_TOL
+    assert int(np.isfinite(grid).sum()) == 4
     direct = evaluate_points("asymmetric", point_of(best.design), evaluator="crawl", options={"medium": "sand"})
     assert best.value == pytest.approx(float(direct["efficiency"][0]), rel=SAND_MAP_RTOL)
 
