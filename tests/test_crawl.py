@@ -230,6 +230,16 @@ def test_tabulate_samples_any_function_once():
     scalar = T.tabulate(lambda th: (float(np.cos(th)), 1.0) if np.ndim(th) == 0 else (_ for _ in ()).throw(TypeError()),
                         [0.1, 0.2], medium="m")
     assert scalar.forward == pytest.approx(np.cos([0.1, 0.2]))
+    # a law that refuses its input (a kiriskin error) is not retried one float at a time
+    calls.clear()
+
+    def refuses(th):
+        calls.append(np.size(th))
+        raise KiriskinError("depth_mm must satisfy > the radius, got 1")
+
+    with pytest.raises(KiriskinError, match="depth_mm"):
+        T.tabulate(refuses, [0.1, 0.2], medium="m")
+    assert calls == [2]
 
 
 def test_a_stroke_past_the_mechanism_and_a_design_without_one_are_refused():
@@ -412,7 +422,12 @@ def test_cli_crawl_in_sand(capsys):
     assert rec["efficiency"] == pytest.approx(ref.efficiency, rel=1e-12)
     # a depth not below the opened tube's radius, the sand's options on the foam, the foam's in sand
     rc, _, err = run(capsys, "crawl", "AP", "--medium", "sand", "--depth", "30", "-q")
-    assert rc == 2 and err.count("--depth must satisfy > the opened tube's outer radius") == 1
+    assert rc == 2 and err.count("--depth must satisfy > the opened tube's outer radius 35.48 mm") == 1
+    # the radius named is that of the most open skin: just past it the crawl runs
+    rc, _, err = run(capsys, "crawl", "AP", "--medium", "sand", "--depth", "35.4", "-q")
+    assert rc == 2 and "outer radius 35.48 mm" in err
+    rc, _, err = run(capsys, "crawl", "AP", "--medium", "sand", "--depth", "36", "--cycles", "1", "--json", "-q")
+    assert rc == 0 and "warning: AP: the skin is only" in err and "RFT needs many grains of cover" in err
     rc, _, err = run(capsys, "crawl", "AP", "--medium", "sand", "--zeta", "0", "-q")
     assert rc == 2 and "--zeta must satisfy" in err
     rc, _, err = run(capsys, "crawl", "AP", "--depth", "80", "-q")

@@ -205,6 +205,12 @@ def run(args) -> int:
                if args.strain == "uniform" else None)
         with _as_options():
             table = T.sand_table(design, sand, theta_top=top)
+        import sys
+
+        from kiriskin.friction.sand import predict_sand
+
+        for w in predict_sand(design, sand, theta=float(table.theta[-1])).warnings:  # the most open: least cover
+            print(f"kiriskin crawl: warning: {design.label()}: {w}", file=sys.stderr)
     elif table is None:
         table = T.strip_table(design, preload_N=args.preload or 0.0, basis=args.basis or "load")
     tick(0.5 if args.strain == "tube" else 0.9)

@@ -60,7 +60,7 @@ import numpy as np
 
 from kiriskin import kinematics
 from kiriskin.design import Design, design_in_mm
-from kiriskin.errors import AnalysisError, bad_value
+from kiriskin.errors import AnalysisError, KiriskinError, bad_value
 
 #: Openings of a strip table (one batched strip solve).
 TABLE_OPENINGS: int = 10
@@ -162,6 +162,8 @@ def tabulate(fn: Callable, thetas: Sequence[float], *, medium: str,
     try:
         f, b = fn(th)
         f, b = np.broadcast_to(np.asarray(f, float), th.shape), np.broadcast_to(np.asarray(b, float), th.shape)
+    except KiriskinError:  # the law refused its input (a depth check, ...): not a law of one float
+        raise
     except (TypeError, ValueError):
         pairs = [fn(float(t)) for t in th]
         f, b = np.array([p[0] for p in pairs], float), np.array([p[1] for p in pairs], float)
@@ -381,9 +383,12 @@ def sand_table(design: Design, sand=None, *, openings: int = TABLE_OPENINGS, the
         th = np.linspace(TABLE_THETA_START * top, top, int(openings))
 
     def per_mm_of_skin(theta):
-        f, b = sand_drag_per_mm(design, sand, theta, n_axial=n_axial, n_circ=n_circ, preset=preset, panels=panels)
-        stretch = 1.0 + strain_of_theta(design, theta)
-        return f * stretch, b * stretch
+        # the most open first: a depth check that fails names the radius of the table's largest opening
+        top_first = np.atleast_1d(np.asarray(theta, float))[::-1]
+        f, b = sand_drag_per_mm(design, sand, top_first, n_axial=n_axial, n_circ=n_circ, preset=preset,
+                                panels=panels)
+        stretch = 1.0 + strain_of_theta(design, top_first)
+        return (f * stretch)[::-1], (b * stretch)[::-1]
 
     notes = (f"sand: the tube's axis {sand.depth_mm:g} mm below a flat surface of dry grains, RFT scale zeta "
              f"{sand.zeta:g} N/cm^3" + ("" if panels else ", the pop-ups alone (panels' in-plane drag left out)"),
