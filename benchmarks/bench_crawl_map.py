@@ -63,8 +63,8 @@ def main(argv=None) -> None:
         per_point = wall / base.size
         baseline = wall if baseline is None else baseline
         ratio = "" if ev == "friction" else f", {wall / baseline:.3g} x the baseline"
-        print(f"{label}: {wall:.2f} s ({adm} admissible, {finite} with a finite {var}; {1e3 * per_point:.0f} ms per point"
-              f"{ratio}); the {ISSUE_POINTS}-point map extrapolated: {per_point * ISSUE_POINTS / 60:.1f} min on "
+        print(f"{label}: {wall:.2f} s ({adm} admissible, {finite} with a finite {var}; "
+              f"{1e3 * per_point:.0f} ms per point{ratio}); the {ISSUE_POINTS}-point map extrapolated: {per_point * ISSUE_POINTS / 60:.1f} min on "
               f"{args.workers} worker(s) (issue: under {ISSUE_MINUTES:g} min on 2)")
     print(f"load average after: {os.getloadavg()}")
 
