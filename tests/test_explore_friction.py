@@ -77,12 +77,13 @@ def test_friction_in_sand_equals_predict_sand(srv):
 def test_ensemble_interval_equals_the_ensemble_module():
     ap = catalogue.get("AP")
     out = motion.friction({"design": "AP", "ensemble": "3", "seed": "5"})
-    # open 20 mm: the default range; sample 1 of seed 5 does not converge (valid 2 of 3)
+    # open 20 mm: the default range (with node contact sample 1 of seed 5 did not converge; on the
+    # facet points all three do)
     res = E.predict_ensemble([ap], E.Unknowns(), n=3, seed=5, base=StripSetup())
     s = res.stats()[0]
     iv = out["interval"]
     assert (iv["mean"], iv["lo95"], iv["hi95"], iv["p_below_1"]) == (s.mean, s.low, s.high, s.below)
-    assert iv["samples"] == 3 and iv["valid"] == s.valid == 2 and iv["seed"] == 5
+    assert iv["samples"] == 3 and iv["valid"] == s.valid == 3 and iv["seed"] == 5
     assert iv["lo95"] <= iv["mean"] <= iv["hi95"]
     # another opening scales the sampled opening's range with it
     k = 24.0 / 20.0
