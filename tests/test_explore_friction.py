@@ -9,7 +9,6 @@ import urllib.error
 import urllib.request
 from urllib.parse import urlencode
 
-import numpy as np
 import pytest
 
 from kiriskin import catalogue
@@ -19,8 +18,6 @@ from kiriskin.friction import ensemble as E
 from kiriskin.friction.params import DragSetup
 from kiriskin.friction.sand import Sand, predict_sand
 from kiriskin.friction.strip import StripSetup, predict_strip
-from kiriskin.locomotion import crawl as C
-from kiriskin.locomotion import table as T
 
 #: A cache hit is a dictionary look-up; a miss is a strip solve (tens of ms at least).
 CACHE_HIT_MS = 20.0
@@ -109,20 +106,16 @@ def test_crawl_equals_kiriskin_crawl_json(capsys, srv):
     assert out["direction"] in ("+x", "-x")  # the gap basis carries the strip's fixed-gap anisotropy
 
 
-def test_crawl_in_sand_is_the_crawl_on_the_buried_tubes_drag():
-    ap = catalogue.get("AP")
-    sand = Sand(depth_mm=80.0)
+def test_crawl_in_sand_is_the_clis(capsys):
+    """``/api/crawl`` in sand is ``kiriskin crawl --medium sand --json``'s object (the same table, up to
+    the opening the stroke reaches, and the same crawl)."""
+    import json
+
     out = motion.crawl({"design": "AP", "medium": "sand", "depth": "80", "cycles": "2"})
     assert out["medium"] == "sand" and tuple(out) == motion.CRAWL_RECORD_KEYS
-    # the same crawl on a table built from predict_sand itself (forces over the opened tube's length)
-    th = T.table_openings(ap)
-    rs = [predict_sand(ap, sand, theta=float(t)) for t in th]
-    table = T.TabulatedFriction(th, np.array([abs(r.up_N) / r.length_mm for r in rs]),
-                                np.array([abs(r.down_N) / r.length_mm for r in rs]), "sand")
-    ref = C.crawl(ap, table, cycles=2)
-    assert out["displacement_per_cycle_mm"] == pytest.approx(ref.displacement_per_cycle_mm, rel=1e-9, abs=1e-12)
-    assert out["anchor_fraction_extend"] == pytest.approx(ref.anchor_fraction_extend, rel=1e-12)
-    assert out["stroke_mm"] == pytest.approx(C.default_stroke_mm(ap), rel=1e-12)
+    assert main(["crawl", "AP", "--medium", "sand", "--depth", "80", "--cycles", "2", "--json", "--quiet"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    assert out == cli
     assert any("grains" in a for a in out["assumptions"])
 
 

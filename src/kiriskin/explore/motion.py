@@ -14,10 +14,9 @@ the design-file keys) and adds its own arguments:
   range), ``cycles`` (1 to :data:`MAX_CYCLES`), ``depth`` and ``zeta`` (sand only). On foam the
   answer is exactly the object ``kiriskin crawl DESIGN --json [--basis B] [--stroke S] [--cycles N]``
   prints (the same table, the same :func:`kiriskin.locomotion.crawl.crawl`, the same
-  :meth:`~kiriskin.locomotion.crawl.CrawlResult.summary`). In sand, which ``kiriskin crawl`` does not
-  offer yet, the table is the buried tube's drag per mm (:func:`kiriskin.friction.sand.sand_drag_per_mm`)
-  at the strip table's openings, through :func:`kiriskin.locomotion.table.tabulate`, the crawl and
-  its record the same.
+  :meth:`~kiriskin.locomotion.crawl.CrawlResult.summary`), and in sand that of ``kiriskin crawl DESIGN
+  --medium sand --json [--depth D] [--zeta Z] ...`` (:func:`kiriskin.locomotion.table.sand_table` up to
+  the opening the stroke reaches).
 
 An argument of the other medium is refused by name (``depth`` with the foam, ``basis`` or
 ``ensemble`` in sand), as the CLI refuses ``--depth`` without ``--medium sand``; so is an unknown
@@ -255,33 +254,17 @@ def friction(query: Mapping) -> dict:
 
 
 # ------------------------------------------------------------------ /api/crawl
-def sand_table(design: Design, sand):
-    """The crawl's friction table in sand: the buried tube's drag per mm forward and backward
-    (:func:`kiriskin.friction.sand.sand_drag_per_mm`) at the strip table's openings
-    (:func:`kiriskin.locomotion.table.table_openings`), interpolated by
-    :func:`kiriskin.locomotion.table.tabulate` (``kiriskin crawl`` has no ``--medium sand`` yet)."""
-    from kiriskin.friction.sand import ASSUMPTIONS, sand_drag_per_mm
-    from kiriskin.locomotion import table as T
-
-    th = T.table_openings(design)
-    notes = tuple(ASSUMPTIONS) + (
-        f"friction per mm of skin: the buried tube's drag moving +x and -x over its axial length, at {len(th)} "
-        f"openings from {th[0]:.4g} to {th[-1]:.4g} rad, interpolated linearly and held at the end values outside",
-        f"sand of zeta {sand.zeta:g} N/cm^3 with the tube's axis {sand.depth_mm:g} mm deep: the grains' resistance "
-        "of the buried skin, not a friction under a normal load (no preload)",
-    )
-    try:
-        return T.tabulate(lambda t: sand_drag_per_mm(design, sand, t), th, medium="sand", assumptions=notes)
-    except DesignError as exc:  # a depth not below the opened tube's outer radius
-        raise _as_query(exc) from None
-
-
 @functools.lru_cache(maxsize=CACHE_SIZE)
-def _table(design: Design, medium: str, basis: str, sand):
+def _table(design: Design, medium: str, basis: str, sand, theta_top: float | None):
+    """The crawl's friction table, as ``kiriskin crawl`` builds it: the strip's on foam, in sand the
+    buried tube's drag up to the opening the stroke reaches (``theta_top``)."""
     from kiriskin.locomotion import table as T
 
     if medium == "sand":
-        return sand_table(design, sand)
+        try:
+            return T.sand_table(design, sand, theta_top=theta_top)
+        except DesignError as exc:  # a depth not below the opened tube's outer radius
+            raise _as_query(exc) from None
     return T.strip_table(design, basis=basis)
 
 
@@ -293,8 +276,12 @@ def _crawl(design: Design, medium: str, basis: str, stroke_mm: float | None, cyc
     if why is not None:
         return dict(_empty(CRAWL_RECORD_KEYS, design=design.label(), medium=medium, cycles=cycles), reason=why)
     stroke = None if stroke_mm is None else C.check_stroke(design, stroke_mm, name="stroke")
+    from kiriskin.locomotion import table as T
+
+    top = (T.theta_of_stroke(design, C.default_stroke_mm(design) if stroke is None else stroke)
+           if medium == "sand" else None)
     try:
-        table = _table(design, medium, basis, sand)
+        table = _table(design, medium, basis, sand, top)
     except AnalysisError as exc:  # the strip gave too few openings: no table
         return dict(_empty(CRAWL_RECORD_KEYS, design=design.label(), medium=medium, cycles=cycles),
                     reason=str(exc).splitlines()[0])
