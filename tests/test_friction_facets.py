@@ -68,3 +68,27 @@ def test_the_cli_takes_the_subdivisions(monkeypatch, capsys):
         assert "subdivisions" in capsys.readouterr().err
     assert main(["friction", "AP", "--medium", "sand", "--subdivisions", "3", "--quiet"]) == 2
     assert "--subdivisions" in capsys.readouterr().err
+
+
+def test_the_cli_checks_the_tubes_mirror_law(monkeypatch, capsys):
+    """``--check-mirror`` drags the mirrored design the other way first and reports the law (here on the
+    2 x 4 tube in place of the 5 x 4: the check is the same); a broken law is a warning."""
+    import json
+
+    import kiriskin.friction as F
+    from kiriskin.cli import main
+    from kiriskin.friction.symmetry import tube_mirror_violation
+
+    small = dict(open_mm=4.0, stroke_mm=1.0, roughness_rms=0.0)
+    monkeypatch.setattr(F, "predict", lambda specimen, drag, **kw: predict_tube(
+        specimen.design, drag.setup.with_(**small), n_axial=2))
+    assert main(["friction", "AP", "--check-mirror", "--json", "--quiet"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    m = out["mirror_check"]
+    assert m["holds"] and m["deviation"] < m["tolerance"] and m["warning"] is None
+    # the check can fail: AP against itself dragged the other way first is no mirror image
+    a = predict_tube(catalogue.get("AP"), FACETS.with_(**small), n_axial=2)
+    b = predict_tube(catalogue.get("AP"), FACETS.with_(first="down", **small), n_axial=2)
+    assert "not mirror images" in tube_mirror_violation(a, b)
+    assert main(["friction", "AP", "--strip", "--check-mirror"]) == 2
+    assert "--check-mirror" in capsys.readouterr().err

@@ -3,7 +3,7 @@
 ::
 
     kiriskin friction AN [--open 20] [--gap MM] [--facing corner|face] [--stroke 30] [--cycles 1]
-                         [--first up|down] [--kinetic-persists] [--rod-stiffness N_PER_MM]
+                         [--first up|down] [--kinetic-persists] [--rod-stiffness N_PER_MM] [--check-mirror]
                          [--mu 0.4] [--mu-kinetic 0.3] [--foam-modulus 0.25] [--foam-thickness 6]
                          [--foam linear|crushable|CURVE.csv] [--foam-plateau 0.03]
                          [--roughness 0.15] [--correlation 1.0] [--seed 0] [--increments-per-mm 8]
@@ -56,6 +56,9 @@ def register(sub) -> None:
     p.add_argument("--first", choices=("up", "down"), default=None,
                    help="tube: the first stroke of each cycle (default up); the mirrored design dragged down first "
                         "is the design dragged up first, reflected")
+    p.add_argument("--check-mirror", action="store_true", default=None,
+                   help="tube: also drag the mirrored design the other way first and check the mirror law on the "
+                        "traces (twice the time; a warning when it breaks; the strip always checks)")
     p.add_argument("--rod-stiffness", type=float, default=None, metavar="N_PER_MM",
                    help="tube: the machine's compliance along the drag, N/mm (rod, load cell, crosshead): the tube "
                         "sticks and slips as a spring-held tube does (default: a rigid rod)")
@@ -142,6 +145,7 @@ def _progress(args, name: str = "design"):
 #: Options of the tube's drag only (the strip is one cell on a flat foam in steady sliding): (flag, dest).
 TUBE_ONLY = (("--gap", "gap_mm"), ("--facing", "facing"), ("--stroke", "stroke_mm"), ("--cycles", "cycles"),
              ("--first", "first"), ("--kinetic-persists", "kinetic_persists"), ("--rod-stiffness", "rod_stiffness"),
+             ("--check-mirror", "check_mirror"),
              ("--roughness", "roughness_rms"), ("--correlation", "roughness_correlation"), ("--seed", "seed"),
              ("--increments-per-mm", "increments_per_mm"), ("--csv", "csv"), ("--png", "png"))
 #: Options of the strip only.
@@ -225,6 +229,25 @@ def _preset(args):
     return SKIN_PRESET.overridden(ridge_ratio=args.ridge_ratio)
 
 
+def _mirror_check(args, design, setup, pred) -> dict:
+    """The mirrored design dragged the other way first, against ``pred`` (friction.symmetry)."""
+    import numpy as np
+
+    from kiriskin.friction import predict
+    from kiriskin.friction.symmetry import TUBE_MIRROR_TOL, tube_mirror_deviation, tube_mirror_violation
+    from kiriskin.specimen import Drag, Specimen, Tube
+
+    other = setup.with_(first="down" if setup.first == "up" else "up")
+    tick, close = _progress(args, design.mirrored().label() + " (mirror)")
+    try:
+        mirrored = predict(Specimen(design.mirrored(), Tube()), Drag(other), model=_preset(args).model, progress=tick)
+    finally:
+        close()
+    dev = tube_mirror_deviation(pred, mirrored)
+    return {"deviation": dev if np.isfinite(dev) else None, "tolerance": TUBE_MIRROR_TOL,
+            "holds": bool(dev <= TUBE_MIRROR_TOL), "warning": tube_mirror_violation(pred, mirrored)}
+
+
 def _run_one(args, design, setup) -> int:
     from kiriskin.friction import predict
     from kiriskin.friction.trace import reduce_prediction, summary
@@ -237,6 +260,10 @@ def _run_one(args, design, setup) -> int:
         close()
     reduced = reduce_prediction(pred, args.csv)
     out = summary(pred, reduced)
+    if args.check_mirror:
+        out["mirror_check"] = _mirror_check(args, design, setup, pred)
+        if out["mirror_check"]["warning"]:
+            out["warnings"].append(out["mirror_check"]["warning"])
     for w in out["warnings"]:
         print(f"kiriskin friction: warning: {out['design']}: {w}", file=sys.stderr)
     if args.png:
@@ -253,6 +280,10 @@ def _run_one(args, design, setup) -> int:
     print(f"  anisotropy |down|/|up| = {out['anisotropy']:.4g}; mean normal force {out['normal_N_mean']:.4g} N")
     for k, v in out["touch_share"].items():
         print(f"  {k}: normal force on " + ", ".join(f"{n} {s:.0%}" for n, s in v.items()))
+    if args.check_mirror:
+        m = out["mirror_check"]
+        print(f"  mirror law: {'holds' if m['holds'] else 'BROKEN'} (rod forces of the mirrored drag differ by "
+              f"{m['deviation'] if m['deviation'] is not None else 'inf'} of the largest; tolerance {m['tolerance']:g})")
     if pred.message:
         print(f"  note: {pred.message}")
     if args.csv:

@@ -10,6 +10,10 @@ treats both directions alike must therefore give
 
 up to the solver's round-off. :func:`mirror_violations` checks both on a set of results and returns
 one sentence per violation; the predictors log them as warnings and keep them with the result.
+For the tube, whose strokes reverse (the down stroke starts from the up stroke's state), the law
+is on the whole trace: the mirrored design dragged down first is the design dragged up first,
+reflected (its rod force the negative, increment by increment); :func:`tube_mirror_deviation`
+measures it (``kiriskin friction --check-mirror`` runs the mirrored drag and warns).
 
 >>> from kiriskin import catalogue
 >>> ap = catalogue.get("AP")
@@ -56,3 +60,31 @@ def mirror_violations(designs: Sequence[Design], anisotropy, tol: float = MIRROR
             out.append(f"{d.label()} and its mirror image {designs[j].label()} have anisotropies {a[i]:.6g} and "
                        f"{a[j]:.6g}, whose product is {a[i] * a[j]:.6g}, not 1 (tolerance {tol:g})")
     return out
+
+
+#: Tolerance of the tube's mirror law: the largest difference of the two traces' rod forces (one
+#: negated) over the largest rod force (two Newton paths to 1e-9; the tests measure 1e-10).
+TUBE_MIRROR_TOL: float = 1e-5
+
+
+def tube_mirror_deviation(pred, mirrored) -> float:
+    """The largest ``|F_mirrored + F|`` over the largest ``|F|`` of two tube drags: ``pred`` of a design
+    and ``mirrored`` of its mirror image dragged the other way first (the same setup otherwise); 0
+    when the law holds exactly, ``inf`` when the traces have different lengths (one stopped)."""
+    a, b = np.asarray(pred.force_N, float), np.asarray(mirrored.force_N, float)
+    if a.shape != b.shape or not len(a):
+        return float("inf")
+    scale = float(np.max(np.abs(a)))
+    return float(np.max(np.abs(a + b)) / scale) if scale > 0 else float(np.max(np.abs(b)))
+
+
+def tube_mirror_violation(pred, mirrored, tol: float = TUBE_MIRROR_TOL) -> str | None:
+    """A sentence when two tube drags (see :func:`tube_mirror_deviation`) break the mirror law beyond
+    ``tol``, else ``None``."""
+    dev = tube_mirror_deviation(pred, mirrored)
+    if dev <= tol:
+        return None
+    what = ("the two drags stopped at different increments" if not np.isfinite(dev)
+            else f"their rod forces differ by {dev:.3g} of the largest")
+    return (f"{pred.design.label()} dragged {pred.setup.first} first and its mirror image dragged "
+            f"{mirrored.setup.first} first are not mirror images: {what} (tolerance {tol:g})")
