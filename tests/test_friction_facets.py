@@ -82,7 +82,7 @@ def test_the_cli_checks_the_tubes_mirror_law(monkeypatch, capsys):
     small = dict(open_mm=4.0, stroke_mm=1.0, roughness_rms=0.0)
     monkeypatch.setattr(F, "predict", lambda specimen, drag, **kw: predict_tube(
         specimen.design, drag.setup.with_(**small), n_axial=2))
-    assert main(["friction", "AP", "--check-mirror", "--json", "--quiet"]) == 0
+    assert main(["friction", "AP", "--check-mirror", "--roughness", "0", "--json", "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
     m = out["mirror_check"]
     assert m["holds"] and m["deviation"] < m["tolerance"] and m["warning"] is None
@@ -92,3 +92,5 @@ def test_the_cli_checks_the_tubes_mirror_law(monkeypatch, capsys):
     assert "not mirror images" in tube_mirror_violation(a, b)
     assert main(["friction", "AP", "--strip", "--check-mirror"]) == 2
     assert "--check-mirror" in capsys.readouterr().err
+    assert main(["friction", "AP", "--check-mirror"]) == 2  # the default rough foam
+    assert "--roughness 0" in capsys.readouterr().err

@@ -182,6 +182,9 @@ def _refuse_ineffective(args) -> None:
         given = [flag for flag, dest in STRIP_ONLY if getattr(args, dest) is not None]
         if given:
             raise DesignError(f"{', '.join(given)} apply to --strip only")
+    if args.check_mirror and (args.roughness_rms is None or args.roughness_rms > 0):
+        raise DesignError("--check-mirror needs a flat foam (--roughness 0): on a rough foam the mirrored drag would "
+                          "need the foam reflected too, so the two drags are not mirror images")
     if args.foam_plateau is not None and args.foam != "crushable":
         foam = "linear" if args.foam is None else args.foam
         raise DesignError(f"--foam-plateau applies to --foam crushable only, not to --foam {foam} (a linear foam has "
