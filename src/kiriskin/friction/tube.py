@@ -479,7 +479,7 @@ def energy_ledger(h, rows: np.ndarray, model, contact) -> EnergyLedger:
     foam_e = np.empty(len(rows))
     for k, i in enumerate(rows):
         x = model.nodes + np.asarray(h.z[i][: 3 * n]).reshape(n, 3)
-        g, G, _ = contact.surface.gap(cs.points(x), h.surface_offset[i])
+        g, G, _ = contact.surface.gap(cs.points(x), h.surface_offset[i], hessian=False)
         foam_e[k] = float(np.sum(contact.foundation.energy(cs.area, -g)))
         fc = np.asarray(h.node_force[i], float)
         nu = G / np.linalg.norm(G, axis=1, keepdims=True)

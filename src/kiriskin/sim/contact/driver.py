@@ -371,7 +371,7 @@ class _System:
             if np.any(out):
                 cs = self.setup
                 x = cs.points(self.model.nodes + ev.z[: self.nu].reshape(-1, 3))[out]
-                _, G, _ = cs.contact.surface.gap(x, ev.offset)
+                _, G, _ = cs.contact.surface.gap(x, ev.offset, hessian=False)
                 dg = np.sum(G * cs.points(du.reshape(-1, 3))[out], axis=1)
                 floor = -CONTACT_LANDING * self.max_move
                 b = node_block[cs.anchor_nodes[out]]

@@ -79,24 +79,26 @@ class Plane:
         """Largest height of the surface over the plane (a plane: 0)."""
         return 0.0
 
-    def gap(self, x: np.ndarray, offset=(0.0, 0.0, 0.0), *, derivatives: bool = True):
-        """``(g, G, H)`` of points ``x`` (n, 3) with the surface translated by ``offset``."""
+    def gap(self, x: np.ndarray, offset=(0.0, 0.0, 0.0), *, derivatives: bool = True, hessian: bool = True):
+        """``(g, G, H)`` of points ``x`` (n, 3) with the surface translated by ``offset`` (``H`` None
+        with ``hessian=False``)."""
         x = np.asarray(x, dtype=float).reshape(-1, 3)
         g = (x - self.point - np.asarray(offset, float)) @ self.normal
         if not derivatives:
             return g, None, None
-        return g, np.broadcast_to(self.normal, x.shape).copy(), np.zeros((len(x), 3, 3))
+        return g, np.broadcast_to(self.normal, x.shape).copy(), np.zeros((len(x), 3, 3)) if hessian else None
 
 
-def _waves(r: np.ndarray, a: np.ndarray, k: np.ndarray, phi: np.ndarray, derivatives: bool):
-    """Height, gradient and Hessian of ``Σ a cos(k·r + φ)`` at points ``r`` (n, 3); ``k`` (m, 3)."""
+def _waves(r: np.ndarray, a: np.ndarray, k: np.ndarray, phi: np.ndarray, derivatives: bool, hessian: bool = True):
+    """Height, gradient and Hessian (``None`` without ``hessian``) of ``Σ a cos(k·r + φ)`` at points
+    ``r`` (n, 3); ``k`` (m, 3)."""
     ph = r @ k.T + phi
     c = np.cos(ph) * a
     h = c.sum(axis=1)
     if not derivatives:
         return h, None, None
     s = np.sin(ph) * a
-    return h, -(s @ k), -np.einsum("nm,mi,mj->nij", c, k, k, optimize=True)
+    return h, -(s @ k), -np.einsum("nm,mi,mj->nij", c, k, k, optimize=True) if hessian else None
 
 
 @dataclass(frozen=True)
@@ -208,8 +210,9 @@ class RoughPlane:
         a, k, phi = self.profile.modes(self.plane.frame)
         return _waves(r, a, k, phi, False)[0]
 
-    def gap(self, x: np.ndarray, offset=(0.0, 0.0, 0.0), *, derivatives: bool = True):
-        """``(g, G, H)`` of points ``x`` (n, 3) with the surface translated by ``offset``.
+    def gap(self, x: np.ndarray, offset=(0.0, 0.0, 0.0), *, derivatives: bool = True, hessian: bool = True):
+        """``(g, G, H)`` of points ``x`` (n, 3) with the surface translated by ``offset`` (``H`` None
+        with ``hessian=False``: the gradient alone costs a ninth of the Hessian).
 
         The wave vectors lie in the plane, so ``h(P₀ r) = h(r)`` and the chain rule through
         ``P₀`` is exact: ``G = n - ∇h``, ``H = -∇²h``.
@@ -218,11 +221,11 @@ class RoughPlane:
         n = self.plane.normal
         r = x - self.plane.point - np.asarray(offset, float)
         a, k, phi = self.profile.modes(self.plane.frame)
-        h, dh, d2h = _waves(r, a, k, phi, derivatives)
+        h, dh, d2h = _waves(r, a, k, phi, derivatives, hessian)
         g = r @ n - h
         if not derivatives:
             return g, None, None
-        return g, n - dh, -d2h
+        return g, n - dh, -d2h if hessian else None
 
 
 Surface = Plane | RoughPlane
