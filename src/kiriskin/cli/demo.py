@@ -53,6 +53,11 @@ def _friction():
     return demo_step
 
 
+def _locomotion():
+    from kiriskin.locomotion.report import demo_step
+    return demo_step
+
+
 def _index():
     from kiriskin.report import index_step
     return index_step
@@ -72,6 +77,7 @@ STEPS: tuple[tuple[str, Callable[[], Callable[[Path], list[Path]]]], ...] = (
     ("fab", _fab),
     ("sim", _sim),
     ("friction", _friction),
+    ("locomotion", _locomotion),
     ("index", _index),
     ("index.html", _index_html),
 )
