@@ -181,3 +181,74 @@ def test_equal_peak_counts_are_not_more_peaks_either_way():
     assert rows[5].verdict == "contradicted" and "in part only" in rows[5].evidence
     rows = {r.number: r for r in score(None, {"AP": dict(tube, peaks_up=4.0, peaks_down=3.0)})}
     assert rows[5].verdict == "reproduced"
+
+
+def _crawl_doc(same_catalogue: bool) -> dict:
+    """A small ``locomotion/crawl.json`` as the locomotion step writes it (two designs, three media)."""
+    media = {"foam_load": {"label": "foam, own weight (basis load)"}, "foam_gap": {"label": "foam, fixed gap"},
+             "sand": {"label": "sand"}}
+    eff = {("SN", "foam_load"): 0.0, ("SN", "foam_gap"): 0.0, ("SN", "sand"): 0.0,
+           ("AP", "foam_load"): 1e-12, ("AP", "foam_gap"): -0.00821, ("AP", "sand"): 0.00432}
+    runs = [{"design": d, "medium_key": k, "stroke_mm": 20.18, "efficiency": e, "displacement_per_cycle_mm": 20.18 * e,
+             "direction": None if abs(e) < 1e-5 else ("+x" if e > 0 else "-x"), "assumptions": ["quasi-static"]}
+            for (d, k), e in eff.items()]
+    sand_best = {"design": "AP" if same_catalogue else "SN", "efficiency": 0.00432, "direction": "+x"}
+    return {"designs": ["SN", "AP"], "media": media, "cycles": 1, "zero_motion_tol": 1e-5, "runs": runs,
+            "best": {"foam_load": None, "foam_gap": {"design": "AP", "efficiency": -0.00821, "direction": "-x"},
+                     "sand": sand_best},
+            "same_best": {"media": ["foam_gap", "sand"], "same": same_catalogue, "same_direction": False},
+            "map": {"study": "study-d", "resolution": 3, "dims": ["lam2", "lam1"],
+                    "figures": {"foam_gap": "crawl_map_foam.png", "sand": "crawl_map_sand.png"},
+                    "best": {"foam_gap": {"lam2": 0.785, "lam1": 0.02, "efficiency": 0.0105, "direction": "+x"},
+                             "sand": None},
+                    "same_best": {"media": ["foam_gap", "sand"], "same": None, "same_direction": None}},
+            "key_assumptions": ["The skin's friction is its own <weight>'s fraction."]}
+
+
+def _crawl_section(page: str) -> str:
+    return page[page.index('id="crawl"'):page.index('id="fig11"')]
+
+
+@pytest.mark.parametrize("same", [True, False])
+def test_crawl_section_shows_the_table_maps_best_designs_and_assumptions(tmp_path, same):
+    from PIL import Image
+
+    folder = tmp_path / "locomotion"
+    folder.mkdir()
+    (folder / "crawl.json").write_text(json.dumps(_crawl_doc(same)), encoding="utf-8")
+    (folder / "crawl.md").write_text("| design |\n|---|\n| AP |\n", encoding="utf-8")
+    for stem in ("crawl_map_foam", "crawl_map_sand"):
+        Image.new("RGB", (20, 10), (200, 30, 30)).save(folder / f"{stem}.png")
+    page = rh.write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8")
+    assert page.index('id="fig9"') < page.index('id="crawl"') < page.index('id="fig11"')
+    sec = _crawl_section(page)
+    assert "Crawling: foam and sand" in sec and "not produced in this run" not in sec
+    table = sec[sec.index("<table>"):sec.index("</table>")]
+    assert table.count("<tr>") == 3 and "<th>foam, fixed gap</th>" in table
+    assert table.count("no motion (|efficiency| &lt; 1e-05)") == 4  # SN everywhere, AP on the foam under its weight
+    assert "−0.00821 (−0.166 mm per cycle, -x)" in table and "0.00432 (0.0872 mm per cycle, +x)" in table
+    # the two maps side by side, in the order of the JSON
+    imgs = re.findall(r'<img src="([^"]+)"[^>]*width="(\d+)"', sec)
+    assert imgs == [("locomotion/crawl_map_foam.png", str(rh.CRAWL_MAP_WIDTH)),
+                    ("locomotion/crawl_map_sand.png", str(rh.CRAWL_MAP_WIDTH))]
+    assert 2 * rh.CRAWL_MAP_WIDTH < 1100  # the page's width: they fit on one line
+    # one sentence, generated from the JSON's best designs
+    words = re.search(r"<p><b>Best on (.*?)</p>", sec).group(1)
+    assert words.count(". ") == 0 and words.startswith("foam, fixed gap and sand</b>")
+    assert "AP (−0.00821 per stroke, -x) and " + ("AP" if same else "SN") + " (0.00432 per stroke, +x)" in words
+    assert ("the same design, but going the other way" if same else "not the same designs") in words
+    assert "lam2 = 0.785, lam1 = 0.02 (0.0105 per stroke, +x) and no design that moves" in words
+    assert "nothing to compare" in words
+    assert "<li>The skin&#x27;s friction is its own &lt;weight&gt;&#x27;s fraction.</li>" in sec
+    for href in re.findall(r'(?:href|src)="([^"#][^"]*)"', sec):
+        assert (tmp_path / href).exists(), href
+
+
+def test_crawl_section_says_when_the_step_did_not_run(tmp_path):
+    sec = _crawl_section(rh.write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8"))
+    assert f"{rh.CRAWL_JSON} was not produced in this run (the locomotion step did not run)" in sec
+    assert "<img" not in sec and "<table" not in sec
+    (tmp_path / "locomotion").mkdir()
+    (tmp_path / rh.CRAWL_JSON).write_text("{not json", encoding="utf-8")  # a half-written file reads as missing
+    sec = _crawl_section(rh.write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8"))
+    assert "was not produced in this run" in sec and "<table" not in sec

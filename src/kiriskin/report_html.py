@@ -4,7 +4,8 @@ The last step of the main job (:func:`index_html_step`) reads what the other ste
 wrote into ``out/`` (figures, JSON summaries, CSV tables) and computes the few
 comparisons the paper gives numbers for with the library itself. Sections follow the
 paper: Table 1, Fig. 4, Fig. 6 (a)–(d) with optima, Fig. 7 (unit cells), Fig. 8
-(tubes), Fig. 9 (friction), Fig. 11 (mechanisms), fabrication, errata.
+(tubes), Fig. 9 (friction), crawling on foam and in sand (not in the paper; the locomotion
+step's ``locomotion/crawl.json``), Fig. 11 (mechanisms), fabrication, errata.
 
 Every number in a caption is either quoted from the paper (:data:`PAPER`, with its
 place in the paper) or computed by kiriskin in this run; a difference is shown only
@@ -518,6 +519,97 @@ def _num(s):
     return v if math.isfinite(v) else None
 
 
+#: The locomotion step's summary (relative to ``out/``); its figures are named in it, beside it.
+CRAWL_JSON = "locomotion/crawl.json"
+#: Width (px) of each crawl map on the page: the two media side by side.
+CRAWL_MAP_WIDTH = 520
+
+
+def _crawling(pg: _Page) -> None:
+    """Crawling on foam and in sand: the locomotion step's table of the paper's designs, its two study
+    maps side by side, which designs crawl best in each medium and the key assumptions
+    (``locomotion/crawl.json``)."""
+    pg.section("crawl", "Crawling: foam and sand")
+    doc = _json(pg.out / CRAWL_JSON)
+    if not isinstance(doc, dict) or not isinstance(doc.get("runs"), list) or not isinstance(doc.get("media"), dict):
+        pg.missing(f"{CRAWL_JSON} was not produced in this run (the locomotion step did not run)")
+        return
+    media, tol = doc["media"], _num(doc.get("zero_motion_tol"))
+    pg.p("Not a result of the paper: kiriskin's reduced crawl (<code>kiriskin crawl</code>, docs/locomotion.md) turns "
+         "each skin's predicted friction into the net displacement of a crawling robot per actuator stroke "
+         "(efficiency: displacement over stroke, + towards +x), for the paper's designs on the friction model's foam "
+         "and buried in sand. Files: " + pg.link("locomotion/crawl.md") + ", " + pg.link(CRAWL_JSON) + ".")
+    rows = []
+    for name in doc.get("designs", []):
+        mine = {r.get("medium_key"): r for r in doc["runs"] if isinstance(r, dict) and r.get("design") == name}
+        if not mine:
+            continue
+        row = [_e(name), _f(next(iter(mine.values())).get("stroke_mm"), 2)]
+        for key in media:
+            r = mine.get(key)
+            if r is None:
+                row.append("—")
+            elif r.get("direction") is None:
+                row.append("no motion" + (f" (|efficiency| &lt; {tol:g})" if tol is not None else ""))
+            else:
+                row.append(f"{_g(r.get('efficiency'))} ({_g(r.get('displacement_per_cycle_mm'))} mm per cycle, "
+                           f"{_e(r['direction'])})")
+        rows.append(row)
+    pg.add(_table(["design", "stroke (mm)"] + [str(m.get("label", k)) for k, m in media.items()], rows))
+    pg.p(_crawl_words(doc))
+    m = doc.get("map") if isinstance(doc.get("map"), dict) else {}
+    for key, rel in (m.get("figures") or {}).items():
+        label = media.get(key, {}).get("label", key)
+        pg.figure(f"locomotion/{rel}", f"The crawl's efficiency over the grid of paper {_e(m.get('study'))} at "
+                  f"{_e(m.get('resolution'))} points per axis: {_e(label)} (blue towards −x, red towards +x; black: "
+                  "inadmissible; grey: no crawl, the design has no mechanism).", width=CRAWL_MAP_WIDTH)
+    notes = [a for a in doc.get("key_assumptions", []) if isinstance(a, str)]
+    if notes:
+        pg.add("<p><b>Assumptions.</b></p><ul>" + "".join(f"<li>{_e(a)}</li>" for a in notes) + "</ul>")
+
+
+def _g(v) -> str:
+    """A small signed number as it reads: three significant digits (``−0.00821``), or — when not a number."""
+    x = _num(v)
+    return "—" if x is None else f"{x:.3g}".replace("-", "−")
+
+
+def _crawl_words(doc: dict) -> str:
+    """One sentence: the best design of each compared medium, among the paper's designs and over the map, and
+    whether they are the same (``best``, ``same_best`` and ``map`` of ``crawl.json``)."""
+    media = doc.get("media", {})
+    m = doc.get("map") if isinstance(doc.get("map"), dict) else {}
+    parts, compared = [], []
+    for where, best, same, coords in (("among the paper's designs", doc.get("best"), doc.get("same_best"), ()),
+                                      (f"over {_e(m.get('study'))}'s grid", m.get("best"), m.get("same_best"),
+                                       tuple(m.get("dims", ())))):
+        if not (isinstance(best, dict) and isinstance(same, dict) and len(same.get("media", ())) == 2):
+            continue
+        compared = compared or list(same["media"])
+        found = [_crawl_best(best.get(k), coords) for k in same["media"]]
+        parts.append(f"{where}, {found[0]} and {found[1]}: {_crawl_same(same)}")
+    if not parts:
+        return "The best designs of the media were not recorded in this run."
+    names = " and ".join(_e(media.get(k, {}).get("label", k)) for k in compared)
+    return f"<b>Best on {names}</b>, by the largest |efficiency|: " + "; ".join(parts) + "."
+
+
+def _crawl_best(best, coords: Sequence[str]) -> str:
+    """A medium's best design (its name, or its coordinates on the map) with its efficiency and direction."""
+    if not isinstance(best, dict):
+        return "no design that moves"
+    where = ", ".join(f"{_e(c)} = {_g(best.get(c))}" for c in coords) if coords else _e(best.get("design"))
+    return f"{where} ({_g(best.get('efficiency'))} per stroke, {_e(best.get('direction'))})"
+
+
+def _crawl_same(same: dict) -> str:
+    if same.get("same") is None:
+        return "nothing to compare, as one medium moves no design"
+    if not same["same"]:
+        return "not the same designs"
+    return "the same design, " + ("going the same way" if same.get("same_direction") else "but going the other way")
+
+
 def _fig11(pg: _Page, *, verdicts: bool = True) -> None:
     pg.section("fig11", "Fig. 11: mechanisms")
     pg.p("Paper: the pivots-only truss has a finite global mechanism iff ℓ̄1 = ℓ̄3 and ℓ̄2 = ℓ̄4 (any λi); "
@@ -658,7 +750,7 @@ def _files(pg: _Page) -> None:
     pg.p("Every file of this run is listed in " + pg.link("index.md") + " (by step).")
 
 
-SECTIONS = (_table1, _fig4, _fig6, _fig7, _fig8, _fig9, _fig11, _fabrication, _errata, _files)
+SECTIONS = (_table1, _fig4, _fig6, _fig7, _fig8, _fig9, _crawling, _fig11, _fabrication, _errata, _files)
 
 
 def write_index_html(out_dir: str | Path, *, mechanism_verdicts: bool = True) -> Path:

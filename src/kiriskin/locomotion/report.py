@@ -192,6 +192,8 @@ def crawl_markdown(runs: list[dict]) -> str:
 
 
 def demo_step(out_dir: Path) -> list[Path]:
+    from kiriskin.locomotion.crawl import ZERO_MOTION_TOL
+
     out = Path(out_dir) / "locomotion"
     out.mkdir(parents=True, exist_ok=True)
     runs, worst = crawl_runs()
@@ -201,6 +203,7 @@ def demo_step(out_dir: Path) -> list[Path]:
         "designs": list(DESIGNS),
         "media": {k: {"label": label, "ground": ground, "basis": basis} for k, (ground, basis, label) in MEDIA.items()},
         "cycles": CYCLES,
+        "zero_motion_tol": ZERO_MOTION_TOL,
         "cycle_check": {"cycles": CHECK_CYCLES, "max_abs_difference_mm": worst},
         "runs": runs,
         "best": best,
