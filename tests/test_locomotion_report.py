@@ -44,6 +44,8 @@ def test_the_step_writes_its_files(step):
     assert not list(folder.glob(".*tmp*"))  # atomic writers leave no temporaries
     md = (folder / "crawl.md").read_text(encoding="utf-8")
     assert [line.split("|")[1].strip() for line in md.splitlines()[-len(R.DESIGNS):]] == list(R.DESIGNS)
+    rows = [line for line in md.splitlines() if line.startswith("|")]
+    assert len(rows) == 2 + len(R.DESIGNS) and {row.count("|") for row in rows} == {len(R.MEDIA) + 3}
 
 
 @pytest.mark.slow

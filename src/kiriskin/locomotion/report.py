@@ -184,7 +184,7 @@ def crawl_markdown(runs: list[dict]) -> str:
         for k in MEDIA:
             r = mine[k]
             if r["direction"] is None:
-                cells.append(f"no motion (|efficiency| < {ZERO_MOTION_TOL:g})")
+                cells.append(f"no motion (efficiency below {ZERO_MOTION_TOL:g} either way)")  # no pipes in a cell
             else:
                 cells.append(f"{r['efficiency']:.3g} ({r['displacement_per_cycle_mm']:.3g} mm/cycle, {r['direction']})")
         lines.append("| " + " | ".join(cells) + " |")
