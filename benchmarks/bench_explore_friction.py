@@ -15,11 +15,11 @@ from __future__ import annotations
 
 import os
 import platform
-import time
 import urllib.request
 from urllib.parse import urlencode
 
-import numpy as np
+
+from bench_explore import timed  # noqa: E402 (this folder is on the path when the benchmark runs)
 
 from kiriskin import catalogue
 from kiriskin.explore import api, motion, server
@@ -29,14 +29,6 @@ ENSEMBLE = 4
 BUDGET_MS = 200.0
 
 
-def timed(f, queries):
-    out = []
-    for q in queries:
-        t = time.perf_counter()
-        f(q)
-        out.append((time.perf_counter() - t) * 1e3)
-    a = np.array(out)
-    return float(np.median(a)), float(np.percentile(a, 95))
 
 
 def moved(d, k, offset=0):

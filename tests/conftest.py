@@ -27,3 +27,14 @@ def _install_ccx() -> str:
 def ccx() -> str:
     """Path of CalculiX ``ccx`` (installed with apt-get when missing); FE tests take it."""
     return _install_ccx()
+
+
+@pytest.fixture(scope="module")
+def srv():
+    """The explorer's server on a free port, for one test module (tests/test_explore_*.py)."""
+    from kiriskin.explore import server
+
+    s = server.start(port=0)
+    yield s
+    s.shutdown()
+    s.server_close()

@@ -20,7 +20,7 @@ import pytest
 from kiriskin import catalogue, designio
 from kiriskin.cli import main
 from kiriskin.configuration import configure
-from kiriskin.explore import api, server
+from kiriskin.explore import api
 
 #: closed form vs the rigid 3D construction (round-off of a few trigonometric evaluations)
 STRAIN_TOL = 1e-12
@@ -33,12 +33,6 @@ def cli(capsys, *argv):
     return rc, out, err
 
 
-@pytest.fixture(scope="module")
-def srv():
-    s = server.start(port=0)
-    yield s
-    s.shutdown()
-    s.server_close()
 
 
 def get(srv, path):

@@ -13,7 +13,7 @@ import pytest
 
 from kiriskin import catalogue
 from kiriskin.cli import main
-from kiriskin.explore import api, motion, server
+from kiriskin.explore import api, motion
 from kiriskin.friction import ensemble as E
 from kiriskin.friction.params import DragSetup
 from kiriskin.friction.sand import Sand, predict_sand
@@ -23,12 +23,6 @@ from kiriskin.friction.strip import StripSetup, predict_strip
 CACHE_HIT_MS = 20.0
 
 
-@pytest.fixture(scope="module")
-def srv():
-    s = server.start(port=0)
-    yield s
-    s.shutdown()
-    s.server_close()
 
 
 def get(srv, path, query):
