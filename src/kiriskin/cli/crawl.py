@@ -231,7 +231,7 @@ def run(args) -> int:
         if args.csv:
             written.append(O.write_csv(res, args.csv))
         if args.png:
-            written.extend(O.plot_crawl(res, args.png, title=f"{design.label()} on {table.medium}"))
+            written.extend(O.plot_crawl(res, args.png, title=f"{design.label()} {'in' if table.medium == 'sand' else 'on'} {table.medium}"))
         if args.gif:
             written.append(O.animate_crawl(res, args.gif, title=design.label()))
     if args.json:

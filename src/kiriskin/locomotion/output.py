@@ -30,23 +30,27 @@ def write_csv(res: CrawlResult, path) -> Path:
 
 
 def plot_crawl(res: CrawlResult, path, *, title: str = "") -> list[Path]:
-    """Figure of the rear cap, middle and front cap positions against time."""
+    """Figure of the rear cap, middle and front cap positions against time (top), and of each one's
+    displacement from where it started (bottom), where a net stride far smaller than the stroke shows."""
     from matplotlib.figure import Figure
 
     from kiriskin.figures import save_figure
 
-    fig = Figure(figsize=(6.0, 3.6))
-    ax = fig.add_subplot()
+    fig = Figure(figsize=(6.0, 5.2))
+    ax, ax2 = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     x0 = res.x_mm[0, 0]
     for y, label in ((res.x_mm[:, -1], "front cap"), (res.mid_mm, "middle"), (res.x_mm[:, 0], "rear cap")):
         ax.plot(res.time_s, y - x0, label=label, lw=1.2)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("position (mm, from the rear cap at rest)")
+        ax2.plot(res.time_s, y - y[0], lw=1.0)
+    ax2.set_xlabel("time (s)")
+    ax.set_ylabel("position (mm, from the\nrear cap at rest)")
+    ax2.set_ylabel("displacement (mm)")
     d = res.displacement_per_cycle_mm
     ax.set_title((title + ": " if title else "") + f"{d:+.4g} mm per cycle, stroke {res.stroke_mm:.4g} mm",
                  fontsize=9)
-    ax.legend(fontsize=8, loc="best")
-    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="center right")
+    for a in (ax, ax2):
+        a.grid(alpha=0.3)
     fig.tight_layout()
     return save_figure(fig, path, dpi=110)
 
