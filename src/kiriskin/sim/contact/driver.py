@@ -46,6 +46,7 @@ from kiriskin.sim.assembly import element_state
 from kiriskin.sim.bc import Support
 from kiriskin.sim.contact.dynamics import Crossing, Dynamics, lumped_mass
 from kiriskin.sim.contact.law import MAX_UZAWA, Contact, ContactState, commit, respond, uzawa
+from kiriskin.sim.contact.surfaces import Plane
 from kiriskin.sim.equilibrium import Tolerances, converged_step, solver_floors
 from kiriskin.sim.problem import Problem, SolverError
 from kiriskin.sim.stepping import Stepping
@@ -367,18 +368,25 @@ class _System:
         s = np.where(move > self.max_move, self.max_move / np.where(move > 0, move, 1.0), 1.0)
         if ev is not None and ev.contact is not None and len(self.setup.nodes):
             c = ev.contact
-            out = ~c.active & (c.gap < self.setup.margin)  # farther ones cannot reach the surface in one move
+            cs = self.setup
+            surf = cs.contact.surface
+            dup = cs.points(du.reshape(-1, 3))
+            floor = -CONTACT_LANDING * self.max_move
+            pb = node_block[cs.anchor_nodes]
+            # c.gap is the gap or a lower bound of it, and the move changes the gap by at most |G| |s du|
+            # (|G| = 1 on a plane, at most sqrt(1 + slope²) on a rough one): only nodes for which
+            # gap - |G| |s du| falls below the floor can land (the others are not evaluated)
+            gmax = 1.0 if isinstance(surf, Plane) else float(np.hypot(1.0, surf.slope_bound))
+            out = ~c.active & (c.gap - gmax * np.minimum(s[pb], 1.0) * np.linalg.norm(dup, axis=1) < floor)
             if np.any(out):
-                cs = self.setup
                 x = cs.points(self.model.nodes + ev.z[: self.nu].reshape(-1, 3))[out]
-                _, G, _ = cs.contact.surface.gap(x, ev.offset, hessian=False)
-                dg = np.sum(G * cs.points(du.reshape(-1, 3))[out], axis=1)
-                floor = -CONTACT_LANDING * self.max_move
-                b = node_block[cs.anchor_nodes[out]]
-                need = (c.gap[out] + s[b] * dg < floor) & (dg < 0)
+                g, G, _ = surf.gap(x, ev.offset, hessian=False)
+                dg = np.sum(G * dup[out], axis=1)
+                b = pb[out]
+                need = (g + s[b] * dg < floor) & (dg < 0)
                 if np.any(need):
                     land = np.full(nb, np.inf)
-                    np.minimum.at(land, b[need], (floor - c.gap[out][need]) / dg[need])
+                    np.minimum.at(land, b[need], (floor - g[need]) / dg[need])
                     s = np.maximum(np.minimum(s, land), 0.0)
         if np.all(s >= 1.0):
             return dq

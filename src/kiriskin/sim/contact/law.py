@@ -197,6 +197,9 @@ class ContactSetup:
     W: object = None
     #: per contact point, a facet (index into ``model.panels``) it lies on (facet points only)
     facet: np.ndarray | None = None
+    #: the rough surface's heights last evaluated under each point (``respond``'s candidate bound; a
+    #: cache, not state: any value gives the same forces)
+    heights: dict = field(default_factory=dict, compare=False, repr=False)
 
     def points(self, X: np.ndarray) -> np.ndarray:
         """The contact points' values (n, 3) of a nodal field ``X`` (N, 3): positions, displacements."""
@@ -273,12 +276,27 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     off = np.asarray(offset, float)
     n = setup.n
     if isinstance(surf, RoughPlane) and np.isfinite(setup.margin):
-        # candidates: the plane's gap less the profile's bound is a lower bound of the gap; nodes
-        # farther than the margin keep that bound as their gap (they are out of contact)
-        g = surf.plane.gap(x, off, derivatives=False)[0] - surf.bound
-        near = np.flatnonzero(g < setup.margin)
+        # candidates: the plane's gap less a bound of the profile's height is a lower bound of the gap;
+        # nodes farther keep that bound as their gap (they are out of contact). The
+        # height bound is the profile's largest, or — where the node's height was last evaluated at r'
+        # — that height plus the largest slope times the node's move in the plane since
+        gp = surf.plane.gap(x, off, derivatives=False)[0]
+        r = x - surf.plane.point - off
+        ub = np.full(n, surf.bound)
+        memo = setup.heights
+        if memo.get("r") is not None and memo["r"].shape == r.shape:
+            dr = r - memo["r"]
+            dr -= np.outer(dr @ surf.plane.normal, surf.plane.normal)
+            ub = np.minimum(ub, memo["h"] + memo["slope"] * np.linalg.norm(dr, axis=1))
+        g = gp - ub
+        # exact where the node may press (its lower bound below the gap at which it would: 0, or λ/κ
+        # with an augmented multiplier); the driver's step limit evaluates the others it needs itself
+        near = np.flatnonzero(g < np.maximum(state.lam / setup.kappa, 0.0))
         if len(near):
             g[near] = surf.gap(x[near], off, derivatives=False)[0]
+            if memo.get("r") is None or memo["r"].shape != r.shape:
+                memo.update(r=r.copy(), h=np.full(n, np.inf), slope=surf.slope_bound)
+            memo["r"][near], memo["h"][near] = r[near], gp[near] - g[near]
     else:
         g, _, _ = surf.gap(x, off, derivatives=False)
     found = setup.contact.foundation if setup.nonlinear else None

@@ -204,6 +204,13 @@ class RoughPlane:
         """Largest height ``Σ |a_m|`` of the profile: ``g ≥ n·r - bound`` everywhere."""
         return float(np.abs(self.profile.modes(self.plane.frame)[0]).sum())
 
+    @property
+    def slope_bound(self) -> float:
+        """Largest slope ``Σ |a_m| |k_m|`` of the profile: ``|h(r) - h(r')| ≤ slope_bound · |r - r'|``
+        (in the plane)."""
+        a, k, _ = self.profile.modes(self.plane.frame)
+        return float(np.sum(np.abs(a) * np.linalg.norm(k, axis=1)))
+
     def height(self, x: np.ndarray, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
         """Height ``h`` of the profile below points ``x`` (n, 3)."""
         r = np.asarray(x, float).reshape(-1, 3) - self.plane.point - np.asarray(offset, float)
