@@ -21,8 +21,11 @@ the position in the surface's frame; :mod:`~kiriskin.sim.contact.surfaces` for `
 * Force of the surface on the body ``f = f_N + t`` (this is the sign of every reported
   tangential force: what the surface exerts on the body, so dragging the surface along ``+x``
   under a body at rest gives friction along ``+x``).
-* Candidates: the gaps of all contact nodes are computed at once; on a rough plane only the nodes
-  within ``margin`` of the profile's bound (``plane gap - Σ|a_m| < margin``) evaluate the profile.
+* Candidates: the gaps of all contact nodes are computed at once; on a rough plane (with a finite
+  ``margin``: in the driver) only the nodes whose gap's lower bound — the plane's gap less a bound
+  of the profile's height, ``Σ|a_m|`` or the height last evaluated under the node plus the largest
+  slope times its move since — is below the gap at which they would press evaluate the profile;
+  the others keep the lower bound as their gap.
   The active set is ``p_n > 0``; derivatives are formed for it only.
 * Consistent tangent ``K_c = -∂f/∂x`` (3 × 3 per node), exact including the curvature of the
   surface (``H``, ``∂ν/∂x = P H/|G|``):
@@ -189,7 +192,7 @@ class ContactSetup:
     nodes: np.ndarray
     kappa: np.ndarray
     kt: np.ndarray
-    margin: float = np.inf  # mm: a rough surface's profile is evaluated only this close to its bound
+    margin: float = np.inf  # mm; finite: a rough surface's profile is evaluated at the candidates only (above)
     area: np.ndarray | None = None
     #: (n, N) interpolation of the contact points from the nodes (``Contact.subdivisions > 1``; ``nodes``
     #: are then the points' ids: a node's index, or ``N + k`` for a point between nodes); ``None``: the
