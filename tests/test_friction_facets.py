@@ -94,3 +94,43 @@ def test_the_cli_checks_the_tubes_mirror_law(monkeypatch, capsys):
     assert "--check-mirror" in capsys.readouterr().err
     assert main(["friction", "AP", "--check-mirror"]) == 2  # the default rough foam
     assert "--roughness 0" in capsys.readouterr().err
+
+
+def test_a_cell_without_a_mechanism_is_refused_by_name():
+    """``opened_cell`` named the design by a bound method's repr (a helper's finding)."""
+    from kiriskin.errors import AnalysisError
+    from kiriskin.friction.strip import opened_cell
+
+    nm = catalogue.get("NM")
+    with pytest.raises(AnalysisError, match=r"design NM has no global mechanism"):
+        opened_cell(nm, 0.5 * min(nm.lam))
+
+
+def test_a_strip_batch_silences_the_drivers_warnings_in_its_own_thread_only(caplog):
+    """The strip silenced the contact driver by its logger's level, for every thread at once, and two
+    strips on two threads could leave it silenced (a helper's finding): now a thread-local filter."""
+    import logging
+    import threading
+
+    from kiriskin.friction import strip as S
+
+    driver = logging.getLogger("kiriskin.sim.contact.driver")
+    seen = {}
+
+    def other():
+        seen["other"] = S._QUIET.__dict__.get("on", False)
+
+    S._QUIET.on = True
+    try:
+        t = threading.Thread(target=other)
+        t.start()
+        t.join()
+        with caplog.at_level(logging.WARNING, logger=driver.name):
+            driver.warning("hidden in a strip batch")
+    finally:
+        S._QUIET.on = False
+    with caplog.at_level(logging.WARNING, logger=driver.name):
+        driver.warning("seen outside")
+    assert seen["other"] is False
+    assert [r.getMessage() for r in caplog.records] == ["seen outside"]
+    assert driver.level == logging.NOTSET  # the logger's own level is never touched

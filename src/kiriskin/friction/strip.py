@@ -38,6 +38,7 @@ them) and solved in a batch of their own, so that one slow design does not hold 
 from __future__ import annotations
 
 import logging
+import threading
 from dataclasses import dataclass, replace
 from typing import Sequence
 
@@ -55,6 +56,20 @@ from kiriskin.sim.calibration import Preset
 from kiriskin.sim.imperfection import Shape
 
 log = logging.getLogger(__name__)
+
+
+class _QuietDriver(logging.Filter):
+    """Drops the contact driver's records below ERROR in a thread whose ``_QUIET.on`` is set (a strip
+    batch; changing the logger's level instead would silence, or unsilence, every thread's)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.levelno >= logging.ERROR or not getattr(_QUIET, "on", False)
+
+
+_QUIET = threading.local()
+_DRIVER_LOG = logging.getLogger("kiriskin.sim.contact.driver")
+if not any(isinstance(f, _QuietDriver) for f in _DRIVER_LOG.filters):
+    _DRIVER_LOG.addFilter(_QuietDriver())
 
 #: Default indentation of the tallest tip into the foam (mm).
 INDENTATION_MM: float = 1.0
@@ -157,7 +172,7 @@ def opened_cell(design: Design, theta: float, *, preset: Preset = SKIN_PRESET, p
     if not (np.isfinite(theta) and 0 < theta <= lam_min):
         raise bad_value("theta", f"0 < theta <= min lam = {lam_min:.6g}", theta)
     if not design.has_global_mechanism:
-        raise AnalysisError(f"design {design.label} has no global mechanism: it cannot be opened rigidly")
+        raise AnalysisError(f"design {design.label()} has no global mechanism: it cannot be opened rigidly")
     opened = build(design, "cell", preset=preset, shape=Shape(imperfection=theta / lam_min, seed="mechanism"))
     model = opened.model
     if prestress:  # every dihedral of the flat sheet is flat
@@ -332,9 +347,8 @@ def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool 
                              max_move=np.inf)  # the steady state is judged at the slide's end
     batch = Batch(blocks, drop_after=None if careful or len(cells) == 1 else STRIP_DROP_AFTER)
     # a batch that stops is halved by the caller (predict_strip): the driver's warning is not news
-    driver_log = logging.getLogger("kiriskin.sim.contact.driver")
-    level = driver_log.level
-    driver_log.setLevel(logging.ERROR)
+    # (silenced for this thread only: strips run on the maps' and the explorer's threads at once)
+    _QUIET.on = True
     try:
         # Newton starts each increment from the last state: the stick predictor would drag the sliding
         # nodes along with the foam (the same answer, measured, at four times the iterations)
@@ -343,7 +357,7 @@ def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool 
                           contact=contact, stepping=stepping, inertia=Inertia(crossing=None), batch=batch)
                 for sign in (1.0, -1.0)]
     finally:
-        driver_log.setLevel(level)
+        _QUIET.on = False
     for h in runs:
         if not h.completed:
             raise AnalysisError(f"strip drag did not converge: {h.message}")
