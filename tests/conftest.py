@@ -38,3 +38,19 @@ def srv():
     yield s
     s.shutdown()
     s.server_close()
+
+
+@pytest.fixture
+def drag_setups(monkeypatch):
+    """The DragSetups the friction CLI hands to the tube's drag, which stops there (a list filled as the
+    CLI runs): what an option reaches, without the drag."""
+    import kiriskin.friction.tube as tube
+
+    seen = []
+
+    def fake(design, setup, **kw):
+        seen.append(setup)
+        raise tube.AnalysisError("stop here")
+
+    monkeypatch.setattr(tube, "predict_tube", fake)
+    return seen

@@ -49,17 +49,10 @@ def test_the_tubes_mirror_law_holds_on_facet_points():
     np.testing.assert_allclose(b.normal_N, a.normal_N, atol=MIRROR_FORCE_TOL * np.max(np.abs(a.normal_N)))
 
 
-def test_the_cli_takes_the_subdivisions(monkeypatch, capsys):
-    import kiriskin.friction.tube as tube
+def test_the_cli_takes_the_subdivisions(drag_setups, capsys):
     from kiriskin.cli import main
 
-    seen = []
-
-    def fake(design, setup, **kw):
-        seen.append(setup)
-        raise tube.AnalysisError("stop here")
-
-    monkeypatch.setattr(tube, "predict_tube", fake)
+    seen = drag_setups
     assert main(["friction", "AP", "--subdivisions", "3", "--quiet"]) == 2
     assert seen and seen[0].subdivisions == 3
     capsys.readouterr()

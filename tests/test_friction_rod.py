@@ -73,19 +73,12 @@ def test_the_rod_stiffness_is_checked():
         DragSetup(rod_stiffness=float("inf"))
 
 
-def test_the_cli_takes_the_rod_stiffness(monkeypatch, capsys):
+def test_the_cli_takes_the_rod_stiffness(drag_setups, capsys):
     """``--rod-stiffness`` reaches the drag's setup (the run itself is the tests' above), and a bad value
     is refused by name."""
-    import kiriskin.friction.tube as tube
     from kiriskin.cli import main
 
-    seen = []
-
-    def fake(design, setup, **kw):
-        seen.append(setup)
-        raise tube.AnalysisError("stop here")
-
-    monkeypatch.setattr(tube, "predict_tube", fake)
+    seen = drag_setups
     assert main(["friction", "AP", "--rod-stiffness", "0.5", "--quiet"]) == 2
     assert seen and seen[0].rod_stiffness == 0.5
     capsys.readouterr()
