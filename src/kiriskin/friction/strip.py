@@ -20,7 +20,7 @@ and dragged up (+x) and back down. What the strip keeps and what it leaves out:
 * **Steady sliding, each direction from the pressed state.** The foam is pressed in, then slides
   along a path (increments of :data:`SLIDE_STEP_MM`), once up and, in a second run from the same
   pressed state, once down; the forces are those at the ends of the slides, and ``steady`` says
-  that both were stationary over their final window with every contact node sliding. A design
+  that both were stationary over their final window with every contact point sliding. A design
   that is not steady after the short slide is run again with a longer one (:data:`SLIDES`). Because both directions start from one state, the mirror law holds
   (:mod:`kiriskin.friction.symmetry`: a design that is its own mirror image drags alike both
   ways; a design and its mirror trade up and down), and :func:`predict_strip` warns where a
@@ -265,9 +265,9 @@ class StripResult:
     """Per design (arrays of one length): ``theta`` (rad), ``up_N``/``down_N`` machine force per
     cell (signed: up > 0), ``normal_up_N``/``normal_down_N`` foam force on the cell,
     ``anisotropy = |down|/|up|``, ``steady`` (both slides' forces stationary over their final
-    windows, :data:`SLIDES`, and every contact node sliding at their ends), and
+    windows, :data:`SLIDES`, and every contact point sliding at their ends), and
     ``touch`` (n, 5): share of the normal force (up slide) on panels (0) and pop-ups of type 1–4, and
-    ``touch_down`` the same for the down slide. In steady sliding every contact node carries µk times
+    ``touch_down`` the same for the down slide. In steady sliding every contact point carries µk times
     its normal force along the slide, so these are also the shares of the friction.
 
     Each direction slides from the same pressed state (:func:`predict_strip`), so a design and its

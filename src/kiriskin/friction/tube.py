@@ -6,8 +6,10 @@ The sequence (paper Section 5.2 and Appendix D.3):
    displacement control) — the rod then holds both caps where they are.
 2. **Place the foam**: a plane parallel to the axis at ``gap_mm`` from it, looking at a corner or a
    face of the octagonal section (:func:`counter_surface`), with a random roughness and a Winkler
-   layer (modulus ``E``, thickness ``t``: pressure ``E·δ/t`` on each node's tributary area,
-   :func:`nodal_areas`). The opened skin's pop-ups and bulge reach past the plane into the foam.
+   layer (modulus ``E``, thickness ``t``: pressure ``E·δ/t``) or another foam law of
+   ``DragSetup.foundation()``, pressing on the skin's facets at the contact points of
+   ``DragSetup.subdivisions`` (1: at the nodes, each with its tributary area, :func:`nodal_areas`).
+   The opened skin's pop-ups and bulge reach past the plane into the foam.
 3. **Drag**: the tube moves up (+x) by ``stroke_mm`` relative to the foam and back down, for
    ``cycles``; kiriskin moves the foam instead (the same relative motion), so the caps stay held.
    The machine force is the force on the rod: minus the total friction force on the skin along x
