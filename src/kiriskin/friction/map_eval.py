@@ -26,8 +26,7 @@ from typing import Mapping
 
 import numpy as np
 
-from kiriskin.design import Designs
-from kiriskin.maps.registry import Evaluator, Option, Variable, register
+from kiriskin.maps.registry import Evaluator, Option, Variable, admissible_points, register
 
 #: Points per block: a few strip batches per task (each point is a small nonlinear contact solve).
 BLOCK_POINTS: int = 64
@@ -43,30 +42,12 @@ FRICTION_VARIABLES: dict[str, Variable] = {
 }
 
 
-def _admissible(family: str, p: Mapping[str, np.ndarray], Lx: float, Ly: float, variables: Mapping[str, Variable]):
-    """The output arrays of ``variables`` (False / NaN), with ``admissible`` filled in, the admissible
-    points' indices and their designs."""
-    from kiriskin.admissibility import classify
-    from kiriskin.tolerances import ABS_LENGTH_TOL
-
-    d = Designs.from_params(family, p, Lx, Ly)
-    n = d.size
-    out = {k: (np.zeros(n, bool) if v.dtype == "bool" else np.full(n, np.nan)) for k, v in variables.items()}
-    if n == 0:
-        return out, np.zeros(0, np.int64), []
-    wx, wy, l, lam, _, _ = d.absolute()  # noqa: E741
-    adm, _ = classify(family, wx, wy, l, lam, Lx, Ly, atol=ABS_LENGTH_TOL)
-    out["admissible"] = np.asarray(adm, bool)
-    idx = np.flatnonzero(out["admissible"])
-    return out, idx, [d[int(i)].to_design() for i in idx]
-
-
 def friction_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, Ly: float = 1.0
                     ) -> dict[str, np.ndarray]:
     """The ``"friction"`` evaluator (see the module docstring)."""
     from kiriskin.friction.strip import predict_strip
 
-    out, idx, designs = _admissible(family, p, Lx, Ly, FRICTION_VARIABLES)
+    out, idx, designs = admissible_points(family, p, Lx, Ly, FRICTION_VARIABLES)
     if len(idx):
         r = predict_strip(designs)
         out["anisotropy"][idx] = r.anisotropy
@@ -114,7 +95,7 @@ def friction_ensemble_points(family: str, p: Mapping[str, np.ndarray], Lx: float
     parameters nobody measured; ``optimum`` can maximise a bound of it (e.g. ``1 - anisotropy_high``)."""
     from kiriskin.friction.ensemble import predict_ensemble
 
-    out, idx, designs = _admissible(family, p, Lx, Ly, ENSEMBLE_VARIABLES)
+    out, idx, designs = admissible_points(family, p, Lx, Ly, ENSEMBLE_VARIABLES)
     if len(idx):
         r = predict_ensemble(designs, n=int(samples), seed=ENSEMBLE_SEED)
         for k, st in zip(idx, r.stats()):

@@ -43,12 +43,11 @@ from typing import Mapping
 
 import numpy as np
 
-from kiriskin.design import Designs
 from kiriskin.errors import AnalysisError, DesignError, KiriskinError
 from kiriskin.friction import sand as S
 from kiriskin.locomotion import crawl as C
 from kiriskin.locomotion import table as T
-from kiriskin.maps.registry import Evaluator, Option, Variable, register
+from kiriskin.maps.registry import Evaluator, Option, Variable, admissible_points, register
 
 log = logging.getLogger(__name__)
 
@@ -120,20 +119,10 @@ def crawl_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, Ly: 
                  stroke_fraction: str = CRAWL_OPTIONS["stroke_fraction"].default,
                  cycles: str = CRAWL_OPTIONS["cycles"].default) -> dict[str, np.ndarray]:
     """The ``"crawl"`` evaluator (see the module docstring)."""
-    from kiriskin.admissibility import classify
-    from kiriskin.tolerances import ABS_LENGTH_TOL
-
-    d = Designs.from_params(family, p, Lx, Ly)
-    n = d.size
-    out = {k: (np.zeros(n, bool) if v.dtype == "bool" else np.full(n, np.nan)) for k, v in CRAWL_VARIABLES.items()}
-    if n == 0:
-        return out
-    wx, wy, l, lam, _, _ = d.absolute()  # noqa: E741
-    out["admissible"] = np.asarray(classify(family, wx, wy, l, lam, Lx, Ly, atol=ABS_LENGTH_TOL)[0], bool)
+    out, adm, adm_designs = admissible_points(family, p, Lx, Ly, CRAWL_VARIABLES)
     frac, n_cycles = float(stroke_fraction), int(cycles)
     idx, designs, strokes = [], [], []
-    for i in np.flatnonzero(out["admissible"]):
-        design = d[int(i)].to_design()
+    for i, design in zip(adm, adm_designs):
         try:
             T.require_mechanism(design)
         except AnalysisError:

@@ -125,6 +125,26 @@ class Evaluator:
 _REGISTRY: dict[str, Evaluator] = {}
 
 
+def admissible_points(family: str, p: Mapping[str, np.ndarray], Lx: float, Ly: float,
+                      variables: Mapping[str, Variable]):
+    """For an evaluator of ``variables``: the output arrays (False / NaN) with ``admissible`` filled in
+    (the complete condition set), the admissible points' indices and their designs."""
+    from kiriskin.admissibility import classify
+    from kiriskin.design import Designs
+    from kiriskin.tolerances import ABS_LENGTH_TOL
+
+    d = Designs.from_params(family, p, Lx, Ly)
+    n = d.size
+    out = {k: (np.zeros(n, bool) if v.dtype == "bool" else np.full(n, np.nan)) for k, v in variables.items()}
+    if n == 0:
+        return out, np.zeros(0, np.int64), []
+    wx, wy, l, lam, _, _ = d.absolute()  # noqa: E741
+    adm, _ = classify(family, wx, wy, l, lam, Lx, Ly, atol=ABS_LENGTH_TOL)
+    out["admissible"] = np.asarray(adm, bool)
+    idx = np.flatnonzero(out["admissible"])
+    return out, idx, [d[int(i)].to_design() for i in idx]
+
+
 def register(evaluator: Evaluator) -> Evaluator:
     """Add (or replace) an evaluator under its name."""
     _REGISTRY[evaluator.name] = evaluator
