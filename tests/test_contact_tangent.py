@@ -158,8 +158,9 @@ def test_vectorised_response_equals_one_node_at_a_time():
 
 
 def test_candidate_margin_changes_nothing_but_the_work():
-    """On a rough plane only nodes within the margin of the profile's bound evaluate the profile; the
-    others get the lower bound ``plane gap - Σ|a|`` as their gap and no force."""
+    """On a rough plane with ``candidates`` only the nodes whose gap's lower bound ``plane gap - Σ|a|``
+    lets them press (below 0: no multipliers here) evaluate the profile; the others keep the lower
+    bound as their gap and get no force."""
     from dataclasses import replace
 
     surf = SURFACES["random"]
@@ -170,12 +171,12 @@ def test_candidate_margin_changes_nothing_but_the_work():
     x[::2] += PLANE.normal * rng.uniform(0.05, 3.0, size=(n + 1) // 2)[:, None]
     state = ContactState(x + rng.normal(scale=3e-3, size=x.shape), np.zeros(n, bool), np.zeros(n))
     full = respond(setup, x, np.zeros(3), state)
-    cut = respond(replace(setup, margin=0.2), x, np.zeros(3), state)
+    cut = respond(replace(setup, candidates=True), x, np.zeros(3), state)
     assert np.array_equal(full.active, cut.active) and full.active.sum() >= n // 2
     assert np.array_equal(full.force, cut.force) and np.array_equal(full.K, cut.K)
     far = cut.gap != full.gap
     assert far.any()
-    assert np.all(cut.gap[far] <= full.gap[far]) and np.all(cut.gap[far] >= 0.2)
+    assert np.all(cut.gap[far] <= full.gap[far]) and np.all(cut.gap[far] >= 0.0)
 
 
 @pytest.mark.parametrize("anchor_shift", [0.0, 5.0])

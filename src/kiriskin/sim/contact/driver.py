@@ -63,8 +63,6 @@ JUMP_FRACTION: float = 0.05
 Z0_OFFSET_TOL: float = 1e-9
 #: Tangential penalty factor of the frequency estimate of a dynamic crossing (friction let go).
 FREE_SLIP: float = 1e-9
-#: Candidate margin of rough surfaces, in largest Newton moves (``MAX_MOVE`` median bars).
-CANDIDATE_MARGIN: float = 4.0
 #: A node out of contact is let through the surface by at most this fraction of the largest move
 #: in one Newton correction.
 CONTACT_LANDING: float = 1e-3
@@ -322,8 +320,9 @@ class _System:
         self.max_move = MAX_MOVE * float(np.median(L)) if len(L) else np.inf
         self.max_increment_move = JUMP_FRACTION * float(np.median(L)) if len(L) else np.inf
         if self.setup is not None:
-            # a node cannot cross the margin in one Newton correction (at most max_move) unseen
-            self.setup = replace(self.setup, margin=CANDIDATE_MARGIN * self.max_move)
+            # on a rough surface the profile is evaluated at the candidates only: respond's, the nodes that
+            # may press, and limit's, the nodes a Newton correction may land
+            self.setup = replace(self.setup, candidates=True)
             if self.setup.W is None:
                 cd = (3 * self.setup.nodes[:, None] + np.arange(3)).ravel()
                 self.Tc = sp.csr_matrix(self.Tu[cd])

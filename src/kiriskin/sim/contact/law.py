@@ -21,8 +21,8 @@ the position in the surface's frame; :mod:`~kiriskin.sim.contact.surfaces` for `
 * Force of the surface on the body ``f = f_N + t`` (this is the sign of every reported
   tangential force: what the surface exerts on the body, so dragging the surface along ``+x``
   under a body at rest gives friction along ``+x``).
-* Candidates: the gaps of all contact nodes are computed at once; on a rough plane (with a finite
-  ``margin``: in the driver) only the nodes whose gap's lower bound — the plane's gap less a bound
+* Candidates: the gaps of all contact nodes are computed at once; on a rough plane (with
+  ``candidates``: in the driver) only the nodes whose gap's lower bound — the plane's gap less a bound
   of the profile's height, ``Σ|a_m|`` or the height last evaluated under the node plus the largest
   slope times its move since — is below the gap at which they would press evaluate the profile;
   the others keep the lower bound as their gap.
@@ -131,28 +131,31 @@ class Contact:
                             "given")
 
     def setup(self, model) -> "ContactSetup":
-        """Resolve the nodes and the per-node penalties on ``model``."""
+        """Resolve the contact points (the nodes, or the facet points) and their penalties on ``model``."""
         n = model.n_nodes
         idx = (np.arange(n) if isinstance(self.nodes, str)
                else np.unique(np.asarray(self.nodes, dtype=np.int64).reshape(-1)))
         if idx.size and (idx.min() < 0 or idx.max() >= n):
             raise bad_value("Contact.nodes", f"node indices in [0, {n})", (int(idx.min()), int(idx.max())))
+        W = facet = None
         if self.subdivisions > 1:
-            return self._facet_setup(model, idx)
-        area = None
-        if self.foundation is not None:
+            idx, area, W, facet = self._facet_points(model, idx)
+        elif self.foundation is not None:
             area = tributary_area(model)[idx] if self.area is None else np.broadcast_to(
                 np.asarray(self.area, float), idx.shape).copy()
             if np.any(~(area > 0)):
                 raise bad_value("Contact.area", "tributary areas > 0", area[~(area > 0)][:3])
+        if self.foundation is not None:
             kappa = self.foundation.stiffness(area)  # the initial (small-strain) stiffness E A / t
         else:
+            area = None
             kappa = np.full(len(idx), default_penalty(model) if self.penalty is None else float(self.penalty))
         kt = (kappa * self.tangential_ratio if self.tangential_penalty is None
               else np.full(len(idx), float(self.tangential_penalty)))
-        return ContactSetup(self, idx, kappa, kt, area=area)
+        return ContactSetup(self, idx, kappa, kt, area=area, W=W, facet=facet)
 
-    def _facet_setup(self, model, idx: np.ndarray) -> "ContactSetup":
+    def _facet_points(self, model, idx: np.ndarray):
+        """``(ids, area, W, facet)`` of the facet points whose nodes are all in ``idx``."""
         from kiriskin.sim.contact.quadrature import facet_points
 
         fp = facet_points(model, self.subdivisions)
@@ -161,17 +164,7 @@ class Contact:
         W = fp.W.tocsr()
         # a point whose nodes are all contact nodes (a facet of contact nodes)
         keep = np.flatnonzero(np.minimum.reduceat(inside[W.indices].astype(np.int64), W.indptr[:-1]) > 0)
-        W = W[keep]
-        area = fp.area[keep]
-        ids = fp.ids(model.n_nodes)[keep]
-        if self.foundation is not None:
-            kappa = self.foundation.stiffness(area)
-        else:
-            kappa = np.full(len(keep), default_penalty(model) if self.penalty is None else float(self.penalty))
-            area = None
-        kt = (kappa * self.tangential_ratio if self.tangential_penalty is None
-              else np.full(len(keep), float(self.tangential_penalty)))
-        return ContactSetup(self, ids, kappa, kt, area=area, W=W, facet=fp.facet[keep])
+        return fp.ids(model.n_nodes)[keep], fp.area[keep], W[keep], fp.facet[keep]
 
 
 def default_penalty(model) -> float:
@@ -192,7 +185,8 @@ class ContactSetup:
     nodes: np.ndarray
     kappa: np.ndarray
     kt: np.ndarray
-    margin: float = np.inf  # mm; finite: a rough surface's profile is evaluated at the candidates only (above)
+    #: on a rough surface, evaluate the profile at the candidates only (module docstring; the driver's)
+    candidates: bool = False
     area: np.ndarray | None = None
     #: (n, N) interpolation of the contact points from the nodes (``Contact.subdivisions > 1``; ``nodes``
     #: are then the points' ids: a node's index, or ``N + k`` for a point between nodes); ``None``: the
@@ -278,7 +272,7 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     surf = c.surface
     off = np.asarray(offset, float)
     n = setup.n
-    if isinstance(surf, RoughPlane) and np.isfinite(setup.margin):
+    if isinstance(surf, RoughPlane) and setup.candidates:
         # candidates: the plane's gap less a bound of the profile's height is a lower bound of the gap;
         # nodes farther keep that bound as their gap (they are out of contact). The
         # height bound is the profile's largest, or — where the node's height was last evaluated at r'
