@@ -6,8 +6,11 @@ flap whose panel is in the sheet (one triangle ``(O, T, Q)``), the same pieces a
 cut layout (:func:`kiriskin.fab.layout.sheet_parts`). Without thickness, vertices are
 shared by the pattern's combinatorics (a pivot is one vertex of its two panels and
 four flaps, a tip one vertex of its two flaps), never by merging coincident
-coordinates. Surface pieces are wound counter-clockwise seen from the side the pop-ups rise
-to (+z; outward on a tube), so the winding is consistent across shared edges. With
+coordinates. Surface pieces are wound counter-clockwise seen from the material's top side: the
+side that faced up (+z) in the flat sheet, which the fold's rigid motion carries along (panels
+face +z, flaps the pop-up's outside; outward on a tube), so the winding is consistent across
+shared edges at every θ — also where the folded state alone cannot tell, a flap standing
+vertical on its partner at the fold's end (θ = min λ). With
 ``thickness`` the sheet (or tube) becomes **one closed, outward-oriented 2-manifold**: the
 surface with coincident points merged and T-junctions split (a flap's fold line ends inside
 its panel's edge) is offset by half the thickness to each side (least-squares offsets that keep
@@ -85,20 +88,15 @@ class Mesh:
 
 
 # ----------------------------------------------------------------- construction
-_UP = np.array([0.0, 0.0, 1.0])  # the side the pop-ups rise to
-
-
-def _outward(centre) -> np.ndarray:
-    """Away from a tube's axis (x)."""
-    return np.array([0.0, centre[1], centre[2]])
-
-
 class _Builder:
-    """Collects pieces; ``up(centroid)`` is the side a surface piece faces (its triangles are
-    wound counter-clockwise seen from there), so the surface's winding is consistent."""
+    """Collects pieces. With ``orient`` a surface piece is wound counter-clockwise seen from
+    the side that faced up (+z) in the flat sheet, its position there (``ref``) given with
+    each piece: the material's top side, carried by the fold's rigid motion (outward on a
+    tube), so the winding is consistent across every fold, also where a flap stands
+    vertical or lies on its partner (a hinge folded flat) and the folded state alone cannot tell."""
 
-    def __init__(self, tol: float, up=None):
-        self.up = up
+    def __init__(self, tol: float, orient: bool = True):
+        self.orient = orient
         self.keys: dict = {}
         self.points: list[np.ndarray] = []
         self.tris: list[tuple[int, int, int]] = []
@@ -117,8 +115,12 @@ class _Builder:
             return idx
         return self.keys[key]
 
-    def add_piece(self, keys, pos, kind: int, htype: int, thickness: float | None) -> None:
+    def add_piece(self, keys, pos, kind: int, htype: int, thickness: float | None, ref=None) -> None:
         pos = np.asarray(pos, float)
+        flip = False
+        if thickness is None and self.orient and ref is not None:  # the top side of the flat sheet
+            ref = np.asarray(ref, float)
+            flip = bool(np.cross(ref[1:-1] - ref[0], ref[2:] - ref[0]).sum(axis=0)[2] < 0)
         keep = [0]
         for i in range(1, len(pos)):  # drop zero-length edges (a design on its admissibility bound)
             if np.linalg.norm(pos[i] - pos[keep[-1]]) > self.tol:
@@ -128,11 +130,9 @@ class _Builder:
         pos = pos[keep]
         keys = [keys[i] for i in keep]
         k = len(pos)
-        if thickness is None and self.up is not None and k >= 3:
-            nrm = np.cross(pos[1:-1] - pos[0], pos[2:] - pos[0]).sum(axis=0)
-            if np.dot(nrm, self.up(pos.mean(axis=0))) < 0:  # reverse, keeping the first vertex first
-                order = [0] + list(range(k - 1, 0, -1))
-                pos, keys = pos[order], [keys[i] for i in order]
+        if flip and k >= 3:  # reverse, keeping the first vertex first
+            order = [0] + list(range(k - 1, 0, -1))
+            pos, keys = pos[order], [keys[i] for i in order]
         pid = self.n_pieces
         self.n_pieces += 1
 
@@ -397,16 +397,16 @@ def sheet_mesh(design: Design, theta: float, n: int = 1, m: int = 1, *, L: float
     one = _one_solid(lambda: sheet_mesh(d, theta, n, m), t, tp, solid, max(d.Lx, d.Ly))
     if one is not None:
         return one
-    c = configure(d, theta)
+    c, flat = configure(d, theta), configure(d, 0.0)
     parts = sheet_parts(n, m)
-    b = _Builder(tol=1e-9 * max(d.Lx, d.Ly), up=(lambda centre: _UP) if orient else None)
+    b = _Builder(tol=1e-9 * max(d.Lx, d.Ly), orient=orient)
     for cell, p in parts.panels:
-        b.add_piece(_panel_keys(p, cell), c.panels[p] + _lat3(c, cell), PANEL, 0, tp)
+        b.add_piece(_panel_keys(p, cell), c.panels[p] + _lat3(c, cell), PANEL, 0, tp, ref=flat.panels[p])
     types = c.geometry.hinge_type
     for (k, hc), sides in parts.hinges.items():
         for s in sides:
             keys = [("O", k, hc), ("T", k, hc), ("Q", k, s, hc)]
-            b.add_piece(keys, c.flaps[k, s] + _lat3(c, hc), FLAP, int(types[k]), t)
+            b.add_piece(keys, c.flaps[k, s] + _lat3(c, hc), FLAP, int(types[k]), t, ref=flat.flaps[k, s])
     meta = {"design": d.label(), "what": f"sheet {n}x{m}", "L_mm": d.Lx, "thickness": t,
             "panel_thickness": tp, "lattice": c.lattice.tolist()}
     return b.mesh(f"{d.label()} sheet {n}x{m}", c.theta, meta)
@@ -495,9 +495,11 @@ def tube_mesh(design: Design, theta: float, n_circ: int = 4, n_axial: int = 5, *
     side = float(np.linalg.norm(c.lattice[1])) / 2.0
     prism = Prism(2 * int(n_circ), side, float(o4[1]) - side)
     parts = sheet_parts(n_axial, n_circ, wrap_y=True)
-    b = _Builder(tol=1e-9 * max(d.Lx, d.Ly), up=_outward)
+    flat = configure(d, 0.0)  # the prism's map keeps the orientation: the sheet's top side faces outward
+    b = _Builder(tol=1e-9 * max(d.Lx, d.Ly))
     for cell, p in parts.panels:
-        b.add_piece(_panel_keys(p, cell), prism.place(c.panels[p] + _lat3(c, cell), _row(cell, p)), PANEL, 0, tp)
+        b.add_piece(_panel_keys(p, cell), prism.place(c.panels[p] + _lat3(c, cell), _row(cell, p)), PANEL, 0, tp,
+                    ref=flat.panels[p])
     types = g.hinge_type
     for (k, hc), sides in parts.hinges.items():
         h = HINGES[k]
@@ -514,7 +516,7 @@ def tube_mesh(design: Design, theta: float, n_circ: int = 4, n_axial: int = 5, *
                 raise bad_value("theta", "a state where the tube's corner hinges close", theta)
         for s in sides:
             keys = [("O", k, hc), ("T", k, hc), ("Q", k, s, hc)]
-            b.add_piece(keys, np.array([O, T, Q[s]]), FLAP, int(types[k]), t)
+            b.add_piece(keys, np.array([O, T, Q[s]]), FLAP, int(types[k]), t, ref=flat.flaps[k, s])
     meta = {"design": d.label(), "what": f"tube {n_circ}x{n_axial}", "L_mm": d.Lx, "thickness": t,
             "panel_thickness": tp, "sides": prism.sides, "side": prism.side, "apothem": prism.apothem}
     return b.mesh(f"{d.label()} tube {n_circ}x{n_axial}", c.theta, meta)
