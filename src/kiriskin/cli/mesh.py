@@ -64,16 +64,32 @@ def run(args) -> int:
     pieces = int(len(np.unique(msh.piece)))
     one = bool(msh.meta.get("solid"))
     closed = fm.closed_pieces(msh) if t is not None and not one else 0
+    read = fm.reader_view(msh)  # what trimesh, slicers and viewers find: equal coordinates merged
     info = {"file": str(path), "design": d.label(), "what": args.what, "theta": theta,
             "points": msh.n_points, "triangles": int(len(msh.triangles)), "pieces": pieces,
-            "closed_pieces": closed, "solid": one, "watertight": bool(one and fm.is_watertight(msh))}
+            "closed_pieces": closed, "solid": one, "watertight": read.watertight,
+            "bodies": read.bodies, "closed_bodies": read.closed_bodies,
+            "winding_consistent": read.winding_consistent, "nonmanifold_edges": read.nonmanifold_edges,
+            "merged_points": read.points}
     if args.json:
         print(json.dumps(info))
     else:
-        why = ("" if args.pieces or tp not in (None, t) else ": pieces lie on each other at this theta")
-        note = ("" if t is None else " (one closed solid: watertight)" if info["watertight"] else
-                f" ({closed} of {pieces} pieces closed solids, touching along the fold lines: not one "
-                f"watertight solid{why})")
         print(f"wrote {path}: {info['points']} points, {info['triangles']} triangles at theta = {theta:.4f} rad"
-              + note)
+              + _note(read, t, one, pieces, closed, why_not_one=not args.pieces and tp in (None, t)))
     return 0
+
+
+def _note(read, t, one: bool, pieces: int, closed: int, *, why_not_one: bool) -> str:
+    """The summary of what a reader finds in the file (equal coordinates merged, as trimesh,
+    slicers and viewers do): bodies, closed ones, winding, edges of three or more faces."""
+    if one and read.watertight and read.bodies == read.closed_bodies == 1:
+        return " (one closed solid: watertight)"
+    bodies = "one body" if read.bodies == 1 else f"{read.bodies} bodies"
+    many = (f", {read.nonmanifold_edges} non-manifold edges (3 or more faces: pieces touching there)"
+            if read.nonmanifold_edges else "")
+    if t is None:
+        wound = "consistently wound" if read.winding_consistent else "winding not consistent"
+        return f" (read with equal points merged: {read.points} points, {bodies}, {wound}{many})"
+    why = ": pieces lie on each other at this theta" if why_not_one else ""
+    return (f" ({closed} of {pieces} pieces closed solids as built; read with equal points merged they make "
+            f"{bodies}, {read.closed_bodies} of them closed solids{many}: not one watertight solid{why})")

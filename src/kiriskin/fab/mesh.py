@@ -19,6 +19,8 @@ coordinates finds it watertight, a volume, one body (:func:`_solid`). This needs
 and a state where no two pieces lie on each other; at the end of the fold (a hinge folded
 flat) or with a separate ``panel_thickness`` (or ``solid=False``) every piece is a closed prism
 instead, and those touch along their fold lines (:func:`closed_pieces` counts them).
+What a user's tool finds in the written file — equal coordinates merged, so touching pieces
+join into bodies — is :func:`reader_view` (trimesh's numbers; ``kiriskin mesh`` reports it).
 
 The tube mesh wraps ``n_axial × n_circ`` cells (the cell's x is the axis) onto the
 regular ``2·n_circ``-gon prism whose faces are the panel rows: at θ the lattice stays
@@ -552,6 +554,81 @@ def volume(mesh: Mesh) -> float:
     """Signed enclosed volume (mm³): positive for outward-oriented closed meshes."""
     p = mesh.points[mesh.triangles]
     return float(np.sum(np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2]))) / 6.0)
+
+
+#: decimals to which an STL reader rounds coordinates (mm) before merging equal ones
+#: (trimesh: ``tol.merge = 1e-8``; slicers merge equal float32 coordinates)
+READER_MERGE_DIGITS = 8
+
+
+@dataclass(frozen=True)
+class ReaderView:
+    """What a reader of the written STL finds: its triangles (float32 coordinates) with equal
+    coordinates merged into one vertex, as trimesh's default load, slicers and viewers do.
+
+    ``bodies``: groups of vertices joined by edges (trimesh's ``body_count``; pieces touching at
+    a point or along an edge are one body); ``closed_bodies``: bodies each a closed, consistently
+    wound volume (trimesh's ``is_volume`` on the body); ``watertight``: every edge in exactly two
+    triangles; ``winding_consistent``: every edge in exactly two triangles is used once in each
+    direction (edges in more are not judged, as in trimesh); ``boundary_edges`` (in one
+    triangle) and ``nonmanifold_edges`` (in three or more: sheets meeting at a fold line).
+    """
+
+    points: int
+    triangles: int
+    bodies: int
+    closed_bodies: int
+    watertight: bool
+    winding_consistent: bool
+    boundary_edges: int
+    nonmanifold_edges: int
+
+    def as_dict(self) -> dict:
+        return {"points": self.points, "triangles": self.triangles, "bodies": self.bodies,
+                "closed_bodies": self.closed_bodies, "watertight": self.watertight,
+                "winding_consistent": self.winding_consistent, "boundary_edges": self.boundary_edges,
+                "nonmanifold_edges": self.nonmanifold_edges}
+
+
+def reader_view(mesh: Mesh) -> ReaderView:
+    """The mesh as an STL reader finds it (:class:`ReaderView`): coordinates stored as float32,
+    rounded to :data:`READER_MERGE_DIGITS` decimals, equal ones one vertex."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    stored = mesh.points.astype(np.float32).astype(np.float64)[mesh.triangles.ravel()]
+    key = np.round(stored * 10.0 ** READER_MERGE_DIGITS).astype(np.int64)
+    uniq, label = np.unique(key, axis=0, return_inverse=True)
+    n = len(uniq)
+    T = label.reshape(-1, 3)
+    first = np.full(n, len(stored))
+    np.minimum.at(first, label.ravel(), np.arange(len(stored)))
+    P = stored[first]
+    directed = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
+    face_of = np.tile(np.arange(len(T)), 3)
+    _, inv, cnt = np.unique(np.sort(directed, axis=1), axis=0, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    use = cnt[inv]
+    # the edges in exactly two triangles: reversed in the second (an edge's two uses are adjacent once sorted)
+    two = np.flatnonzero(use == 2)
+    two = two[np.argsort(inv[two], kind="stable")]
+    a, b = directed[two[0::2]], directed[two[1::2]]
+    reversed_ok = np.all(a == b[:, ::-1], axis=1)
+    edge_ok = np.ones(len(cnt), bool)
+    edge_ok[inv[two[0::2]]] = reversed_ok
+    graph = coo_matrix((np.ones(len(directed)), (directed[:, 0], directed[:, 1])), shape=(n, n))
+    bodies, vbody = connected_components(graph, directed=False)
+    fbody = vbody[T[:, 0]]
+    # a body is closed when its every edge is in two triangles, reversed, and it encloses a positive volume
+    bad = np.zeros(bodies, bool)
+    np.logical_or.at(bad, fbody[face_of], (use != 2) | ~edge_ok[inv])
+    v = P[T]
+    vol = np.zeros(bodies)
+    np.add.at(vol, fbody, np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])) / 6.0)
+    return ReaderView(points=int(n), triangles=int(len(T)), bodies=int(bodies),
+                      closed_bodies=int(np.sum(~bad & (vol > 0))), watertight=bool(np.all(cnt == 2)),
+                      winding_consistent=bool(np.all(reversed_ok)), boundary_edges=int(np.sum(cnt == 1)),
+                      nonmanifold_edges=int(np.sum(cnt > 2)))
 
 
 # ------------------------------------------------------------------ writers
