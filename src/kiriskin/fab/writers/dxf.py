@@ -8,10 +8,12 @@ point is the label's centre and the insertion point the matching baseline start 
 the font's average advance), so importers that ignore alignment (Inkscape) still put the label
 on its panel. ``$EXTMIN``/``$EXTMAX`` are the drawing's box.
 
-Reproducible: the same layout writes the same bytes. The creation and update dates are fixed
-(2000-01-01), the fingerprint and version GUIDs and ezdxf's own metadata constant (ezdxf's
-``write_fixed_meta_data_for_testing`` option, set only while a drawing is made and saved), so
-cut files can be diffed and versioned.
+Reproducible: the same layout writes the same bytes, in any process. The creation and update
+dates are fixed (2000-01-01), the fingerprint and version GUIDs and ezdxf's own metadata
+constant (ezdxf's ``write_fixed_meta_data_for_testing`` option, set only while a drawing is made
+and saved), and the ``CLASSES`` section sorted by class name (ezdxf adds a class for each
+entity type in use by iterating a set of type names, whose order follows Python's string hash
+and so changes from one process to the next), so cut files can be diffed and versioned.
 """
 
 from __future__ import annotations
@@ -85,9 +87,24 @@ def _document(layout: Layout, *, labels: bool):
     return doc
 
 
+def _classes_in_order(doc) -> None:
+    """The CLASS definitions ezdxf writes, registered now and sorted by ``(name, C++ class)``.
+
+    ezdxf registers one for each entity type in use while saving, in the iteration order of a
+    set of strings (hash-randomised: LAYOUT and ACDBPLACEHOLDER swap between processes);
+    registering them here first (the same calls saving makes, which then add nothing) and
+    sorting them makes the section the same in every process. Their order means nothing to a
+    DXF reader: entities name their class.
+    """
+    doc.commit_pending_changes()
+    doc.classes.add_required_classes(doc.dxfversion)
+    doc.classes.classes = dict(sorted(doc.classes.classes.items()))
+
+
 def write(layout: Layout, path: Path, *, labels: bool = True) -> Path:
     doc = to_document(layout, labels=labels)
     with atomic_path(path) as tmp, _fixed_metadata():
+        _classes_in_order(doc)
         doc.saveas(tmp)
     return Path(path)
 
