@@ -59,3 +59,14 @@ def test_a_second_write_in_the_same_process_changes_nothing(tmp_path):
     doc = ezdxf.readfile(str(tmp_path / "a.dxf"))
     names = [c.dxf.name for c in doc.classes]
     assert names == sorted(names) and "LAYOUT" in names and "ACDBPLACEHOLDER" in names
+
+
+def test_pdf_has_no_creation_date(tmp_path):
+    # the same reason as the DXF: matplotlib wrote the time of the write into every PDF
+    from kiriskin import catalogue
+    from kiriskin.fab.layout import cell_layout
+
+    lay = cell_layout(catalogue.get("AP"), L=25.0)
+    a = writers.write(lay, tmp_path / "a.pdf").read_bytes()
+    assert b"/CreationDate" not in a and a.startswith(b"%PDF")
+    assert writers.write(lay, tmp_path / "b.pdf").read_bytes() == a

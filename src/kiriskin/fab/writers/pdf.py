@@ -5,7 +5,7 @@ Layers cannot be named in a matplotlib PDF; operations are told apart by colour
 Print or import at 100 % (no "fit to page"). The page has no background rectangle (laser
 software would import it as an object to cut), every closed cut is one closed subpath
 (``h`` operator), and labels are an embedded TrueType font (``pdf.fonttype = 42``), not
-Type 3 glyph procedures.
+Type 3 glyph procedures. No creation date is written: the same layout gives the same bytes.
 """
 
 from __future__ import annotations
@@ -54,6 +54,8 @@ def write(layout: Layout, path: Path, *, stroke_width: float = HAIRLINE_MM, labe
             ax.add_collection(PathCollection(paths, facecolors="none", edgecolors=LAYER_COLOURS[name],
                                              linewidths=lw, capstyle="butt", clip_on=False))
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, format="pdf", metadata={"Title": layout.name, "Creator": "kiriskin"},
+            # no CreationDate: the same layout writes the same bytes (cut files are diffed and versioned)
+            fig.savefig(tmp, format="pdf",
+                        metadata={"Title": layout.name, "Creator": "kiriskin", "CreationDate": None},
                         facecolor="none", edgecolor="none", transparent=True)
     return Path(path)
