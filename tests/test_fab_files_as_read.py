@@ -106,6 +106,14 @@ def test_thick_mesh_counts_are_what_trimesh_finds(tmp_path, capsys, name, frac, 
         assert "not one watertight solid" in line
 
 
+def test_thick_tube_counts_are_what_trimesh_finds(tmp_path, capsys):
+    out = tmp_path / "t.stl"
+    info = _run_json(capsys, ["mesh", "AN", "--what", "tube", "--n-axial", "2", "--theta", "max",
+                              "--thickness", "0.05mm", "--panel-thickness", "0.5mm", "-o", str(out)])
+    found = _trimesh_finds(out)
+    assert {k: info[k] for k in found} == found and not info["watertight"]
+
+
 def test_the_issue_numbers():
     # kiriskin mesh AP --thickness 0.05mm --panel-thickness 0.5mm: 180 pieces; read, 100 bodies, 54 closed
     d = catalogue.get("AP")
