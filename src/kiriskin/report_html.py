@@ -420,8 +420,14 @@ def _fig8(pg: _Page) -> None:
         pg.add(comparison_table(rows))
     else:
         pg.missing("tube simulations not run in this build (simulator step)")
-    pg.figure("sim/sim_tube_force_displacement.png", "kiriskin's tube force–displacement: SN with panels "
-              "(mechanism-like) and the thin skin without panels. Paper: Fig. 8(a).")
+    from kiriskin.sim.report import DEMO_THIN_TUBE, DEMO_TUBE
+
+    (na, nc, reach), (tna, tnc, treach) = DEMO_TUBE, DEMO_THIN_TUBE
+    pg.figure("sim/sim_tube_force_displacement.png", "kiriskin's tube force–displacement, the demo's small, short "
+              f"SN tubes: {na} × {nc} cells (along × around) with panels pulled {reach:g} mm (mechanism-like) and "
+              f"{tna} × {tnc} cells of thin skin without panels pulled {treach:g} mm. The paper's Fig. 8(a) tubes "
+              "are 5 × 4 cells pulled 20 mm; <code>make paper</code> (<code>kiriskin simulate --paper-tubes</code>) "
+              "runs those into <code>out/paper/</code>, too long for the demo.")
     pg.figure("lab/tension_all.png", "Tension tests (<span class=synthetic>SYNTHETIC</span> example data): "
               "mean ± SD over trials beside the generating curve.")
 

@@ -110,8 +110,70 @@ def branch_label(name: str, result: Result, *, panels: str = "") -> str:
             f"{100 * dep.height:.0f} % off)")
 
 
+def symlog_ticks(top: float, linthresh: float = 1.0) -> list[float]:
+    """Ticks of a symlog axis linear below ``linthresh``: 0, half of it, then 1, 2, 5, 10, 20, 50 …
+    times it up to the first one at or above ``top`` (labelled as plain numbers by
+    :func:`plain_symlog`, not as powers of ten).
+
+    >>> symlog_ticks(30.0)
+    [0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
+    >>> symlog_ticks(0.3, 0.1)
+    [0.0, 0.05, 0.1, 0.2, 0.5]
+    """
+    ticks = [0.0, 0.5 * linthresh]
+    k = 0
+    while True:
+        for m in (1.0, 2.0, 5.0):
+            ticks.append(float(f"{m * linthresh * 10.0 ** k:.12g}"))
+            if ticks[-1] >= top:
+                return ticks
+        k += 1
+
+
+def plain_symlog(ax, values, linthresh: float = 1.0) -> None:
+    """Put ``ax``'s y axis on a symlog scale linear below ``linthresh`` whose ticks read as plain
+    numbers (0, 0.5, 1, 2, 5, 10 …: :func:`symlog_ticks`), spanning the finite ``values`` (and 0);
+    negative values get the same ticks mirrored."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    top = max(linthresh, float(v.max()) if v.size else linthresh)
+    bottom = min(0.0, float(v.min()) if v.size else 0.0)
+    ticks = symlog_ticks(top, linthresh)
+    if bottom < 0.0:
+        ticks = [-t for t in reversed(symlog_ticks(-bottom, linthresh)) if t > 0.0] + ticks
+    ax.set_yscale("symlog", linthresh=linthresh, linscale=0.5)
+    ax.set_ylim(ticks[0], ticks[-1])
+    ax.yaxis.set_major_locator(FixedLocator(ticks))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda t, _pos: f"{t:g}"))
+    ax.yaxis.set_minor_locator(NullLocator())
+
+
+def stress_strain_figure(results: dict[str, Result], *, panels: str = ""):
+    """The periodic cells' stress (kPa) against εx: a symlog axis, linear below 1 kPa, with ticks
+    read as plain numbers (:func:`plain_symlog`); the legend below the axes, off the curves. Returns
+    the figure."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
+    for name, r in results.items():
+        ax.plot(r.obs.eps_x, r.obs.stress * 1e3, label=textwrap.fill(branch_label(name, r, panels=panels), 44))
+    ax.set_xlabel(r"$\varepsilon_x$")
+    ax.set_ylabel("stress (kPa; linear below 1, logarithmic above)")
+    plain_symlog(ax, np.concatenate([np.asarray(r.obs.stress, float) * 1e3 for r in results.values()]))
+    ax.grid(True, which="major", color="0.9", lw=0.6)
+    ax.set_title("periodic cells: stress–strain")
+    fig.legend(loc="outside lower center", fontsize=7, ncol=2, frameon=False)
+    return fig
+
+
 def plot_cell(results: dict[str, Result], out: Path, *, panels: str = "") -> list[Path]:
-    """Stress–strain, strains vs θ (against the closed form) and heights vs θ for cell results.
+    """Stress–strain (:func:`stress_strain_figure`), strains vs θ (against the closed form) and
+    heights vs θ for cell results.
 
     Runs that leave the closed form are labelled so (:func:`branch_label`, ``panels`` e.g.
     ``"free panels"``), never by the design's name alone."""
@@ -122,14 +184,7 @@ def plot_cell(results: dict[str, Result], out: Path, *, panels: str = "") -> lis
     import matplotlib.pyplot as plt
 
     files = []
-    fig, ax = plt.subplots(figsize=(5, 4))
-    for name, r in results.items():
-        ax.plot(r.obs.eps_x, r.obs.stress * 1e3, label=labels[name])
-    ax.set_xlabel(r"$\varepsilon_x$")
-    ax.set_ylabel("stress (kPa)")
-    ax.set_yscale("symlog", linthresh=1.0)
-    ax.legend(fontsize=7)
-    ax.set_title("periodic cells: stress-strain")
+    fig = stress_strain_figure(results, panels=panels)
     f = out / "sim_cells_stress_strain.png"
     save_figure(fig, f, dpi=120, bbox_inches="tight")
     plt.close(fig)
@@ -167,33 +222,67 @@ def plot_cell(results: dict[str, Result], out: Path, *, panels: str = "") -> lis
     return files
 
 
-def plot_tube(results: dict[str, Result], out: Path, *, zoom: float = 1.0) -> list[Path]:
+def plot_tube(results: dict[str, Result], out: Path, *, zoom: float = 1.0, title: str | None = None) -> list[Path]:
+    """Save :func:`tube_figure` as ``sim_tube_force_displacement.png`` in ``out``."""
+    import matplotlib.pyplot as plt
+
+    fig = tube_figure(results, zoom=zoom, title=title)
+    f = out / "sim_tube_force_displacement.png"
+    save_figure(fig, f, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return [f]
+
+
+def tube_figure(results: dict[str, Result], *, zoom: float = 1.0, title: str | None = None):
     """Force and mid-section radial displacement against the end displacement; the middle panel
-    shows the first ``zoom`` mm, where a buckling skin's jagged start is."""
+    shows the first ``zoom`` mm, where a buckling skin's jagged start is. One legend for the three
+    panels, below them; ``title`` (e.g. which tubes these are) above. Returns the figure."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (a, z, b) = plt.subplots(1, 3, figsize=(13, 3.6))
-    for name, r in results.items():
+    fig, (a, z, b) = plt.subplots(1, 3, figsize=(13, 4.2), layout="constrained")
+    for k, (name, r) in enumerate(results.items()):
         o = r.obs
-        a.plot(o.displacement, o.force, label=name)
+        style = dict(color=f"C{k}", label=name)
+        a.plot(o.displacement, o.force, **style)
         first = o.displacement <= zoom * (1 + 1e-9)
-        z.plot(o.displacement[first], o.force[first], ".-", ms=3, label=name)
-        b.plot(o.displacement, o.radial_mid, label=name)
+        z.plot(o.displacement[first], o.force[first], ".-", ms=3, **style)
+        b.plot(o.displacement, o.radial_mid, **style)
     a.set_xlabel("displacement (mm)")
     a.set_ylabel("force (N)")
-    a.set_yscale("symlog", linthresh=0.1)
+    plain_symlog(a, np.concatenate([np.asarray(r.obs.force, float) for r in results.values()]), 0.1)
+    a.set_title("force (linear below 0.1 N, logarithmic above)", fontsize=9)
     z.set_xlabel(f"displacement (mm), first {zoom:g} mm")
     z.set_ylabel("force (N)")
+    z.set_title(f"force, the first {zoom:g} mm (linear)", fontsize=9)
     b.set_xlabel("displacement (mm)")
-    b.set_ylabel("radial displacement at mid-section (mm)")
-    a.legend(fontsize=8)
-    f = out / "sim_tube_force_displacement.png"
-    save_figure(fig, f, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return [f]
+    b.set_ylabel("radial displacement (mm)")
+    b.set_title("radial displacement at the mid-section", fontsize=9)
+    fig.legend(*a.get_legend_handles_labels(), loc="outside lower center", ncol=max(1, len(results)), fontsize=9,
+               frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+#: The demo's two SN tubes: (cells along, cells around, pulled mm), with panels and without. Small and
+#: short to keep the demo quick; the paper's Fig. 8 tubes are 5 × 4 cells pulled 20 mm (``make paper``).
+DEMO_TUBE: tuple[int, int, float] = (3, 4, 10.0)
+DEMO_THIN_TUBE: tuple[int, int, float] = (2, 4, 1.0)
+
+
+def demo_tube_title(tube=DEMO_TUBE, thin=DEMO_THIN_TUBE) -> str:
+    """What the demo's tube figure shows, beside the paper's tubes and where those are run.
+
+    >>> print(demo_tube_title())
+    the demo's SN tubes, small and short: 3 × 4 cells (along × around) with panels pulled 10 mm, 2 × 4 without panels pulled 1 mm;
+    the paper's Fig. 8 tubes are 5 × 4 cells pulled 20 mm (make paper: kiriskin simulate --paper-tubes, out/paper/paper_tubes_fig8.png)
+    """
+    return (f"the demo's SN tubes, small and short: {tube[0]} × {tube[1]} cells (along × around) with panels pulled "
+            f"{tube[2]:g} mm, {thin[0]} × {thin[1]} without panels pulled {thin[2]:g} mm;\nthe paper's Fig. 8 tubes "
+            "are 5 × 4 cells pulled 20 mm (make paper: kiriskin simulate --paper-tubes, out/paper/paper_tubes_fig8.png)")
 
 
 def demo_step(out_dir: Path) -> list[Path]:
@@ -219,14 +308,17 @@ def demo_step(out_dir: Path) -> list[Path]:
         log.info("cell %s: %d increments, completed=%s", label, r.path.n, r.path.completed)
     files += plot_cell(cells, out, panels="free panels")
     files += write_series(out / "vtk", "cell_SN", cells["SN"].km.model, cells["SN"].path, every=2)
-    tube = run_tube(catalogue.get("SN"), Tube(n_axial=3, n_circ=4), stepping=Stepping(increments=10), displacement=10.0)
+    (na, nc, reach), (tna, tnc, treach) = DEMO_TUBE, DEMO_THIN_TUBE
+    tube = run_tube(catalogue.get("SN"), Tube(n_axial=na, n_circ=nc), stepping=Stepping(increments=10), displacement=reach)
     files.append(write_csv(out / "tube_SN.csv", tube))
     # without stiffening panels: a thin circular skin (plate mesh) that buckles, a jagged curve
-    thin = run_tube(catalogue.get("SN"), Tube(n_axial=2, n_circ=4, section="circle"), preset=PETG_NO_PANELS.overridden(subdivide=2), stepping=Stepping(increments=20, snap=True), displacement=1.0)
+    thin = run_tube(catalogue.get("SN"), Tube(n_axial=tna, n_circ=tnc, section="circle"), preset=PETG_NO_PANELS.overridden(subdivide=2), stepping=Stepping(increments=20, snap=True), displacement=treach)
     log.info("tube SN without panels: %d increments, %d jumps", thin.path.n, len(thin.obs.jumps))
     files.append(write_csv(out / "tube_SN_no_panels.csv", thin))
-    files += plot_tube({"SN 3x4, panels": tube, "SN 2x4, no panels": thin}, out)
-    files.append(write_jaggedness(out / "tube_jaggedness.csv", {"SN 3x4 panels": tube, "SN 2x4 no panels": thin}))
+    files += plot_tube({f"SN {na} × {nc}, panels": tube, f"SN {tna} × {tnc}, no panels": thin}, out,
+                       title=demo_tube_title())
+    files.append(write_jaggedness(out / "tube_jaggedness.csv", {f"SN {na}x{nc} panels": tube,
+                                                                 f"SN {tna}x{tnc} no panels": thin}))
     return files
 
 

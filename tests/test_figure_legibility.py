@@ -1,0 +1,126 @@
+"""The report's figures legible at a glance (issue 28 item 13): one test per complaint, each drawing the
+figure as the demo does (coarse inputs) and asserting what a reader met: text inside the figure, legends
+off the curves, tick labels that read as numbers, colour ranges that show the data, counts as integers."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace as NS
+
+import numpy as np
+import pytest
+
+from kiriskin import catalogue
+
+matplotlib = pytest.importorskip("matplotlib")
+matplotlib.use("Agg")
+
+
+# ------------------------------------------------------------------ helpers
+def _renderer(fig):
+    fig.canvas.draw()
+    return fig.canvas.get_renderer()
+
+
+def _outside_figure(fig, tol: float = 1.0) -> list[str]:
+    """What the figure draws beyond its edges (clipped in the PNG): the axes whose tight box (title,
+    labels, the tick labels drawn, a legend) leaves it, by title or label, and the figure's own texts
+    and legends that do."""
+    r = _renderer(fig)
+    box = fig.bbox
+
+    def out(e) -> bool:
+        return e.x0 < box.x0 - tol or e.x1 > box.x1 + tol or e.y0 < box.y0 - tol or e.y1 > box.y1 + tol
+
+    found = [ax.get_title() or ax.get_ylabel() or ax.get_label() for ax in fig.axes
+             if ax.get_visible() and out(ax.get_tightbbox(r))]
+    found += [t.get_text() for t in fig.texts + ([fig._suptitle] if fig._suptitle else [])
+              if t.get_visible() and t.get_text() and out(t.get_window_extent(r))]
+    found += [f"legend {k}" for k, leg in enumerate(fig.legends) if out(leg.get_window_extent(r))]
+    return found
+
+
+def _overlap(a, b, tol: float = 0.5) -> bool:
+    return a.x0 < b.x1 - tol and b.x0 < a.x1 - tol and a.y0 < b.y1 - tol and b.y0 < a.y1 - tol
+
+
+def _data_axes(fig):
+    return [ax for ax in fig.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
+
+
+# ------------------------------------------------------------------ Fig. 7: stress-strain of the cells
+@pytest.fixture(scope="module")
+def cells():
+    """Three of the demo's periodic cells at its settings, one of them off the closed form (long label)."""
+    from kiriskin.sim.analysis import run_cell
+    from kiriskin.sim.calibration import PETG_PANELS
+    from kiriskin.sim.stepping import Stepping
+
+    runs = {"SN": None, "AP": None, "AN ridge 1": 1.0}
+    return {label: run_cell(catalogue.get(label.split()[0]), preset=PETG_PANELS.overridden(ridge_ratio=ridge),
+                            stepping=Stepping(increments=20)) for label, ridge in runs.items()}
+
+
+def test_fig7_stress_strain_legend_is_off_the_curves_and_ticks_read_as_kpa(cells):
+    """The legend covered a third of the curves and a tick; the symlog axis read '0, 10⁰, 10¹'."""
+    import matplotlib.pyplot as plt
+
+    from kiriskin.sim.report import stress_strain_figure
+
+    fig = stress_strain_figure(cells, panels="free panels")
+    r = _renderer(fig)
+    (ax,) = _data_axes(fig)
+    assert ax.get_legend() is None and len(fig.legends) == 1  # a figure legend, outside the axes
+    assert not _overlap(fig.legends[0].get_window_extent(r), ax.get_tightbbox(r))
+    labels = [t.get_text() for t in ax.get_yticklabels()]
+    assert labels[:5] == ["0", "0.5", "1", "2", "5"] and all("$" not in s and "^" not in s for s in labels)
+    top = max(float(np.nanmax(c.obs.stress)) * 1e3 for c in cells.values())
+    assert ax.get_ylim()[1] >= top  # no curve leaves the axes
+    assert "kPa" in ax.get_ylabel()
+    assert _outside_figure(fig) == []
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------ Fig. 8: the tube figure
+def _fake_tube(n, reach, top):
+    d = np.linspace(0.0, reach, n)
+    return NS(obs=NS(displacement=d, force=top * (d / reach) ** 4, radial_mid=0.2 * d * (reach - d)))
+
+
+def test_fig8_tube_labels_do_not_collide_every_panel_has_the_legend_and_the_title_says_which_tubes():
+    """The third panel's y-label ran into the middle one, which had no legend; the demo's tube is 3 × 4 to
+    10 mm where the paper's are 5 × 4 to 20 mm, and the figure did not say so."""
+    import matplotlib.pyplot as plt
+
+    from kiriskin.sim.report import DEMO_THIN_TUBE, DEMO_TUBE, demo_tube_title, tube_figure
+
+    res = {"SN 3 × 4, panels": _fake_tube(11, 10.0, 67.0), "SN 2 × 4, no panels": _fake_tube(21, 1.0, 1.0)}
+    fig = tube_figure(res, title=demo_tube_title())
+    r = _renderer(fig)
+    axes = _data_axes(fig)
+    assert len(axes) == 3
+    for left, right in zip(axes, axes[1:]):  # a panel's y-label and tick labels stay clear of its neighbour
+        assert not _overlap(right.yaxis.label.get_window_extent(r), left.get_window_extent(r))
+        assert not _overlap(right.yaxis.get_tightbbox(r), left.get_window_extent(r))
+    (leg,) = fig.legends  # one legend for the three panels, off all of them and off the title
+    assert [t.get_text() for t in leg.get_texts()] == list(res)
+    for ax in axes:
+        assert not _overlap(leg.get_window_extent(r), ax.get_tightbbox(r))
+    assert not _overlap(leg.get_window_extent(r), fig._suptitle.get_window_extent(r))
+    title = fig._suptitle.get_text()
+    assert f"{DEMO_TUBE[0]} × {DEMO_TUBE[1]}" in title and f"{DEMO_TUBE[2]:g} mm" in title
+    assert f"{DEMO_THIN_TUBE[0]} × {DEMO_THIN_TUBE[1]}" in title
+    assert "5 × 4" in title and "20 mm" in title and "make paper" in title
+    assert [t.get_text() for t in axes[0].get_yticklabels()][:4] == ["0", "0.05", "0.1", "0.2"]
+    assert _outside_figure(fig) == []
+    plt.close(fig)
+
+
+def test_fig8_caption_says_which_tubes_and_where_the_papers_run(tmp_path):
+    from kiriskin import report_html as rh
+
+    (tmp_path / "sim").mkdir()
+    (tmp_path / "sim" / "sim_tube_force_displacement.png").write_bytes(b"")
+    page = rh.write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8")
+    fig8 = page[page.index('id="fig8"'):page.index('id="fig9"')]
+    assert "3 × 4 cells" in fig8 and "pulled 10 mm" in fig8
+    assert "5 × 4 cells pulled 20 mm" in fig8 and "make paper" in fig8
