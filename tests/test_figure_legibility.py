@@ -124,3 +124,26 @@ def test_fig8_caption_says_which_tubes_and_where_the_papers_run(tmp_path):
     fig8 = page[page.index('id="fig8"'):page.index('id="fig9"')]
     assert "3 × 4 cells" in fig8 and "pulled 10 mm" in fig8
     assert "5 × 4 cells pulled 20 mm" in fig8 and "make paper" in fig8
+
+
+# ------------------------------------------------------------------ Fig. 6: the ν colour bar
+def test_fig6_nu_panel_is_coloured_not_mostly_white():
+    """The ν colour bar spanned −20…0 (ν diverges where εx → 0), so most of the panel was white."""
+    from kiriskin.maps import presets, store
+    from kiriskin.maps.plots import NU_RANGE_PERCENTILE, plot_map
+
+    ds = store.run(presets.get("study-a", num=41), progress=False)
+    fig = plot_map(ds, ["eps_x", "nu"])
+    ax = _data_axes(fig)[1]
+    assert ax.get_title() == "ν"
+    mesh = ax.collections[0]
+    nu = np.asarray(ds["nu"].values, float)[np.asarray(ds["admissible"].values, bool)]
+    nu = nu[np.isfinite(nu)]
+    norm = mesh.norm
+    half = np.percentile(np.abs(nu), NU_RANGE_PERCENTILE)
+    assert norm.vmin == pytest.approx(-half) and norm.vmax == pytest.approx(half)
+    assert half < 5.0 < np.abs(nu).max()  # the range is the bulk's, not the divergence's
+    # most of the defined points take a colour well away from the white centre of RdBu_r
+    assert np.mean(np.abs(np.clip(norm(nu), 0, 1) - 0.5) > 0.1) > 0.6
+    cb = next(a for a in fig.axes if a.get_label() == "<colorbar>" and a.get_position().x0 > ax.get_position().x0)
+    assert cb._colorbar.extend in ("min", "max", "both")  # arrows: the clipped values are said

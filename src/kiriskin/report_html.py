@@ -346,13 +346,22 @@ def _fig6(pg: _Page) -> None:
         if rows:
             pg.add(comparison_table(rows))
         pg.figure(f"maps/{name}.png", f"kiriskin's maps of study ({key}): max εx, εy, ν, h̄1..4, Ā1..4 and the "
-                  "asymmetries at θ*. Paper: Fig. 6(" + key + ").")
+                  "asymmetries at θ*. Paper: Fig. 6(" + key + "). " + _nu_rule())
     reps = (("a-1", "SN"), ("a-2", "SP"), ("c-1", "AN"), ("d-1", "AP"))
     pg.add("<h3>Representative cells (Fig. 6 a-1, a-2, c-1, d-1)</h3>")
     for panel, name in reps:
         pg.figure(f"designs/{name}.png", f"Fig. 6({panel}): {name} (Table 1), folded up to θ*.", width=480)
     pg.p("Tables: " + pg.link("maps/optima.md") + "; labelled data: " +
          ", ".join(pg.link(f"maps/study-{k}.nc") for k in "abcd") + " (open them in the explorer's map view).")
+
+
+def _nu_rule() -> str:
+    """How the maps colour ν (:data:`kiriskin.maps.plots.NU_RANGE_PERCENTILE`), said under each map."""
+    from kiriskin.maps.plots import NU_RANGE_PERCENTILE
+
+    return (f"ν is coloured on ± the {NU_RANGE_PERCENTILE:g}th percentile of |ν| over the panel's defined points, "
+            "symmetric about 0: ν diverges where εx → 0, and the larger |ν| take the end colours (the colour bar's "
+            "arrows).")
 
 
 def _closed_form_error(rows: list[dict], name: str) -> float | None:

@@ -63,6 +63,12 @@ def _axis_label(ds, dim: str) -> str:
     return f"{sym} [{'rad' if info['units'] == 'rad' else '–'}]"
 
 
+#: ν is coloured on ± this percentile of |ν| over a panel's defined points (symmetric about 0): ν
+#: diverges where εx → 0, and a range reaching those values (−20 …) leaves the bulk of the panel white.
+#: The larger |ν| take the end colours (arrows on the colour bar).
+NU_RANGE_PERCENTILE = 85.0
+
+
 def _norm(name: str, vals: np.ndarray, diverging: Sequence[str]):
     from matplotlib import colors
 
@@ -70,8 +76,8 @@ def _norm(name: str, vals: np.ndarray, diverging: Sequence[str]):
     if finite.size == 0:
         return colors.Normalize(0, 1)
     lo, hi = float(finite.min()), float(finite.max())
-    if name == "nu":  # nu diverges where eps_x -> 0: scale the colours on the bulk (2nd-98th percentile)
-        lo, hi = (float(v) for v in np.percentile(finite, [2, 98]))
+    if name == "nu":  # robust and symmetric: see NU_RANGE_PERCENTILE
+        return colors.CenteredNorm(0.0, max(float(np.percentile(np.abs(finite), NU_RANGE_PERCENTILE)), 1e-12))
     if name in diverging:
         m = max(abs(lo), abs(hi), 1e-12)
         return colors.TwoSlopeNorm(0.0, -m if lo >= 0 else lo, m if hi <= 0 else hi) if lo < 0 < hi \
@@ -79,6 +85,15 @@ def _norm(name: str, vals: np.ndarray, diverging: Sequence[str]):
     if hi <= lo:
         hi = lo + 1e-12
     return colors.Normalize(lo, hi)
+
+
+def _extend(vals: np.ndarray, norm) -> str:
+    """The colour bar's arrows: the ends beyond which some of ``vals`` lie (their colours clipped)."""
+    finite = vals[np.isfinite(vals)]
+    if finite.size == 0 or norm.vmin is None:
+        return "neither"
+    below, above = bool(finite.min() < norm.vmin), bool(finite.max() > norm.vmax)
+    return {(True, True): "both", (True, False): "min", (False, True): "max"}.get((below, above), "neither")
 
 
 def _marker_points(markers, dims) -> list[tuple[str, float, float]]:
@@ -216,7 +231,7 @@ def plot_map(ds, quantities: Sequence[str] | None = None, *, dims: Sequence[str]
             ax.set_ylabel(_axis_label(ds, dims[1]), fontsize=8)
         ax.tick_params(labelsize=7)
         ax.set_title(_label(ds, q).split(" [")[0], fontsize=9)
-        cb = fig.colorbar(mappable, ax=ax, shrink=0.9)
+        cb = fig.colorbar(mappable, ax=ax, shrink=0.9, extend="neither" if flags else _extend(vals, norm))
         cb.set_label(_label(ds, q), fontsize=8)
         if flags:
             cb.set_ticks(flags[2], labels=flags[3])
@@ -249,12 +264,13 @@ def _plot_samples(ds, quantities, markers, ncols, title, path, diverging, panel_
         cmap = colormaps["RdBu_r" if q in diverging else "viridis"].copy()
         cmap = cmap.with_extremes(bad=UNDEFINED_GREY)
         ax.scatter(x[~adm], y[~adm], c="black", s=4, rasterized=True)
-        m = ax.scatter(x[adm], y[adm], c=vals[adm], cmap=cmap, norm=_norm(q, vals, diverging), s=4,
+        norm = _norm(q, vals, diverging)
+        m = ax.scatter(x[adm], y[adm], c=vals[adm], cmap=cmap, norm=norm, s=4,
                        plotnonfinite=True, rasterized=True)
         ax.set_xlabel(_axis_label(ds, coords[0]), fontsize=8)
         ax.set_ylabel(_axis_label(ds, coords[1]), fontsize=8)
         ax.set_title(_label(ds, q).split(" [")[0], fontsize=9)
-        fig.colorbar(m, ax=ax).set_label(_label(ds, q), fontsize=8)
+        fig.colorbar(m, ax=ax, extend=_extend(vals, norm)).set_label(_label(ds, q), fontsize=8)
     for k in range(n, nr * nc):
         axes[k // nc][k % nc].set_visible(False)
     fig.suptitle(title or ds.attrs.get("description", ""), fontsize=10)
