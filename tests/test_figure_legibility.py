@@ -17,6 +17,10 @@ matplotlib.use("Agg")
 
 # ------------------------------------------------------------------ helpers
 def _renderer(fig):
+    if not hasattr(fig.canvas, "get_renderer"):  # a bare Figure (the maps draw without pyplot)
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(fig)
     fig.canvas.draw()
     return fig.canvas.get_renderer()
 
@@ -147,3 +151,50 @@ def test_fig6_nu_panel_is_coloured_not_mostly_white():
     assert np.mean(np.abs(np.clip(norm(nu), 0, 1) - 0.5) > 0.1) > 0.6
     cb = next(a for a in fig.axes if a.get_label() == "<colorbar>" and a.get_position().x0 > ax.get_position().x0)
     assert cb._colorbar.extend in ("min", "max", "both")  # arrows: the clipped values are said
+
+
+# ------------------------------------------------------------------ friction/map_study-d.png
+@pytest.fixture(scope="module")
+def friction_map_ds():
+    """The demo's friction map of study (d) on a 3 × 3 grid (λ = 0.02, 0.785, 1.55): four admissible
+    points, three of them with a hinge angle of 0.02 rad."""
+    from kiriskin.maps import presets, store
+
+    return store.run(presets.with_evaluator(presets.get("study-d", 3), "friction"), progress=False)
+
+
+def test_friction_map_says_it_is_a_friction_map_and_masks_where_the_skin_cannot_open(friction_map_ds):
+    """Titled 'paper Fig. 6(d)' though it is a friction map, and it showed forces at λ1 = 0 where the skin
+    cannot open."""
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PatchCollection
+
+    from kiriskin.friction.report import friction_map_figure
+
+    ds = friction_map_ds
+    adm = np.asarray(ds["admissible"].values, bool)
+    opened = np.asarray(ds["opened"].values, bool)
+    lam = np.minimum.outer(ds["lam2"].values, ds["lam1"].values)  # the smallest hinge angle of each point
+    assert adm.sum() == 4 and not opened[adm & (lam < 0.1)].any() and opened[adm & (lam > 0.1)].all()
+    assert np.isfinite(ds["up_N"].values[adm & ~opened]).all()  # the evaluator keeps the closed skin's numbers
+
+    fig = friction_map_figure(ds)
+    title = fig._suptitle.get_text()
+    assert title.startswith("friction map") and "study (d)" in title and "not in the paper" in title
+    axes = _data_axes(fig)
+    assert [ax.get_title() for ax in axes] == ["|F↓|/|F↑|", "F↑", "F↓", "N"]
+    for ax in axes:  # no colour where the skin cannot open: those cells are hatched instead
+        img = ax.collections[0].get_array()
+        shown = ~np.ma.getmaskarray(img).reshape(adm.T.shape)
+        assert not (shown & ~opened.T).any() and shown[opened.T].all()
+        hatched = [c for c in ax.collections if isinstance(c, PatchCollection)]
+        assert len(hatched) == 1 and len(hatched[0].get_paths()) == int((adm & ~opened).sum())
+        assert hatched[0].get_hatch()
+    (leg,) = fig.legends
+    names = [t.get_text() for t in leg.get_texts()]
+    assert names[0].startswith("cannot open") and "inadmissible" in names
+    r = _renderer(fig)
+    for ax in axes:
+        assert not _overlap(leg.get_window_extent(r), ax.get_tightbbox(r))
+    assert _outside_figure(fig) == []
+    plt.close(fig)

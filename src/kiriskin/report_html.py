@@ -473,8 +473,10 @@ def _fig9(pg: _Page) -> None:
             pg.figure(rel, f"{_e(name)}: the predicted drag of the tube, force on the rod vs travel, both strokes "
                       "(kiriskin friction, the demo's stroke).", width=900)
         for rel in _present(pg, "friction", "map_*.png"):
-            pg.figure(rel, "The periodic strip's predicted friction over the grid of paper study (d) (anisotropy, "
-                      "up, down and normal force); not a figure of the paper.", width=1000)
+            pg.figure(rel, "A friction map: the periodic strip's predicted friction over the grid of paper study (d) "
+                      "(anisotropy, up, down and normal force); not a figure of the paper. Hatched: the skin cannot "
+                      "open there (its hinge angles, near 0, stop it short of the tube's opening), so no friction of "
+                      "an opened skin is shown.", width=1000)
     else:
         pg.add(f'<p class="hook">Predicted friction: <b>not available in this build</b>. The friction model is '
                f'separate work; when its demo step writes <code>{PREDICTED_FRICTION[0]}</code> (and '

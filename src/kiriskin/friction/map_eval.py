@@ -14,10 +14,15 @@ anisotropy      float64  |down| / |up| machine force of the strip (NaN: no predi
 up_N, down_N    float64  steady sliding force per cell (N; up > 0, down < 0)
 normal_N        float64  foam force on the cell during the up slide (N)
 theta           float64  the strip's panel rotation (rad): the tube's at the opening
+opened          bool     the strip opened as its tube (θ the tube's, not capped by the hinge angles)
 steady          bool     both slides stationary at their ends, every contact node sliding
 ==============  =======  ====================================================================
 
-Inadmissible designs, designs without a global mechanism or without positive εx get NaN.
+Inadmissible designs, designs without a global mechanism or without positive εx get NaN. A design
+whose hinge angles stop its strip short of the tube's θ (near λ = 0 the skin cannot open) keeps its
+numbers, of a skin held nearly closed, but ``opened`` is False there and the map's figure masks it
+(:func:`kiriskin.maps.plots.plot_map` hatches the points where a variable with the attribute
+``mask_where_false`` is False).
 """
 
 from __future__ import annotations
@@ -38,6 +43,8 @@ FRICTION_VARIABLES: dict[str, Variable] = {
     "down_N": Variable("float64", "N", "steady sliding force per cell, down (-x)", "F↓"),
     "normal_N": Variable("float64", "N", "normal force of the foam on one cell", "N"),
     "theta": Variable("float64", "rad", "panel rotation of the opened strip", "θ"),
+    "opened": Variable("bool", "1", "the strip opened as its tube (theta the tube's, not capped by the hinge angles)",
+                       extra={"mask_where_false": "cannot open: the hinge angles stop it short of the tube's opening"}),
     "steady": Variable("bool", "1", "both slides stationary at their ends, every contact node sliding"),
 }
 
@@ -45,16 +52,18 @@ FRICTION_VARIABLES: dict[str, Variable] = {
 def friction_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, Ly: float = 1.0
                     ) -> dict[str, np.ndarray]:
     """The ``"friction"`` evaluator (see the module docstring)."""
-    from kiriskin.friction.strip import predict_strip
+    from kiriskin.friction.strip import StripSetup, predict_strip, reaches_tube_theta
 
     out, idx, designs = admissible_points(family, p, Lx, Ly, FRICTION_VARIABLES)
     if len(idx):
-        r = predict_strip(designs)
+        setup = StripSetup()
+        r = predict_strip(designs, setup)
         out["anisotropy"][idx] = r.anisotropy
         out["up_N"][idx] = r.up_N
         out["down_N"][idx] = r.down_N
         out["normal_N"][idx] = r.normal_up_N
         out["theta"][idx] = r.theta
+        out["opened"][idx] = reaches_tube_theta(designs, r.theta, setup.drag.open_mm, setup.n_axial)
         out["steady"][idx] = r.steady
     return out
 

@@ -5,8 +5,8 @@ Writes into ``out/friction/``:
 * ``strip.csv`` / ``strip.md`` — the periodic-strip predictor for the catalogue designs (up and
   down force per cell, normal force, anisotropy, which pop-ups carry the foam);
 * ``map_study-d.png`` and ``map_study-d.nc`` — the strip's anisotropy over paper study (d)'s
-  hinge angles (λ2 against λ1 = λ3 = λ4) at a coarse resolution, with the most anisotropic
-  admissible point of the grid;
+  hinge angles (λ2 against λ1 = λ3 = λ4) at a coarse resolution (the points where the skin cannot
+  open hatched), with the most anisotropic admissible point of the grid that opens;
 * ``findings.json`` / ``findings.md`` — the paper's six friction findings, each reproduced,
   contradicted or not testable on these predictions (:mod:`kiriskin.friction.findings`);
 * ``tube_<D>.png``, ``tube_<D>/Predicted_1.csv`` (lab layout) and ``tube_<D>.json`` — the 5 × 4
@@ -101,17 +101,33 @@ def refinement_markdown(strips: dict, tubes: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def friction_map(out: Path) -> list[Path]:
-    from kiriskin.maps import presets, store
+#: The title of the demo's friction map: what it is (not one of the paper's maps).
+MAP_TITLE = ("friction map: kiriskin's periodic-strip prediction over the parameters\nof study (d), the grid of paper "
+             "Fig. 6(d) (this map is not in the paper):\nhinge angles λ2 and λ1 = λ3 = λ4; w = 0, ℓ = (0.2, 0.7, 0.2, 0.7)")
+
+
+def friction_map_figure(ds, path=None):
+    """The friction map's figure (:func:`kiriskin.maps.plots.plot_map`): anisotropy, up, down and normal
+    force in two columns, AP marked, titled :data:`MAP_TITLE`; the points where the skin cannot open
+    hatched (the evaluator's ``opened``). Saved to ``path`` when given; returns the figure."""
     from kiriskin.maps.plots import plot_map
 
-    study = presets.with_evaluator(presets.get("study-d", DEMO_MAP_RESOLUTION), "friction")
+    return plot_map(ds, ["anisotropy", "up_N", "down_N", "normal_N"], path=path, markers=("AP",), title=MAP_TITLE,
+                    ncols=2)
+
+
+def friction_map(out: Path, resolution: int = DEMO_MAP_RESOLUTION) -> list[Path]:
+    from kiriskin.maps import presets, store
+
+    study = presets.with_evaluator(presets.get("study-d", resolution), "friction")
     nc = out / "map_study-d.nc"
     store.run_to_file(study, nc, workers=1)
     ds = store.open_map(nc)
     png = out / "map_study-d.png"
-    plot_map(ds, ["anisotropy", "up_N", "down_N", "normal_N"], path=[png], markers=("AP",))
+    friction_map_figure(ds, [png])
     a = np.asarray(ds["anisotropy"].values, float)
+    if "opened" in ds:  # the best of the skins that open: a closed skin's numbers are no skin's friction
+        a = np.where(np.asarray(ds["opened"].transpose(*ds["anisotropy"].dims).values, bool), a, np.nan)
     best = {}
     if np.isfinite(a).any():
         dev = np.abs(a - 1.0)

@@ -144,6 +144,24 @@ def tube_theta(designs: Sequence[Design], open_mm: float, n_axial: int = 5, *,
     return np.where(ok, th, np.nan)
 
 
+def reaches_tube_theta(designs: Sequence[Design], theta, open_mm: float, n_axial: int = 5, *,
+                       preset: Preset = SKIN_PRESET) -> np.ndarray:
+    """Whether each design's strip, at the panel rotation ``theta`` (rad), is opened as its tube is
+    (:func:`tube_theta`: to the tube's ``open_mm``, or to θ* for a skin that stops short of it). False
+    where the strip was held short, its θ capped by the hinge angles (:data:`THETA_CAP` of ``min λ``:
+    a skin with hinge angles near 0 cannot open), and where ``theta`` or the tube's θ is NaN.
+
+    >>> from kiriskin import catalogue
+    >>> sn = catalogue.get("SN")
+    >>> reaches_tube_theta([sn, sn.with_(lam=(0.02,) * 4)], [0.3805064, 0.018], 20.0).tolist()
+    [True, False]
+    """
+    theta = np.asarray(theta, float).reshape(-1)
+    tube = tube_theta(designs, open_mm, n_axial, preset=preset)
+    ok = np.isfinite(theta) & np.isfinite(tube)
+    return ok & (np.where(ok, theta, 0.0) >= np.where(ok, tube, np.inf) * (1.0 - 1e-6))
+
+
 @dataclass(frozen=True)
 class OpenedCell:
     """One design's block of a strip: its model (reference = the rigidly opened cell at ``theta``,

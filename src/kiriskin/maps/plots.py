@@ -96,6 +96,40 @@ def _extend(vals: np.ndarray, norm) -> str:
     return {(True, True): "both", (True, False): "min", (False, True): "max"}.get((below, above), "neither")
 
 
+def _masks(sub, order) -> list[tuple[np.ndarray, str]]:
+    """The map's masks: per boolean variable with the attribute ``mask_where_false`` (its label, e.g.
+    the friction evaluator's ``opened``), the points where it is False, in the plotted order."""
+    out = []
+    for name in sub.data_vars:
+        label = sub[name].attrs.get("mask_where_false")
+        if label and sub[name].dtype == bool:
+            out.append((~sub[name].transpose(*order).values.astype(bool), str(label)))
+    return out
+
+
+def _edges(c: np.ndarray) -> np.ndarray:
+    """Cell edges around centres ``c`` (half-way between neighbours, as ``shading="nearest"``)."""
+    c = np.asarray(c, float)
+    if c.size == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.r_[2 * c[0] - mid[0], mid, 2 * c[-1] - mid[-1]]
+
+
+#: How a masked point is drawn (:func:`_masks`): hatched on white, named in the figure's legend.
+MASK_STYLE = {"facecolor": "white", "edgecolor": "0.35", "hatch": "////", "linewidth": 0.0}
+
+
+def _hatch(ax, where: np.ndarray, xe: np.ndarray, ye: np.ndarray) -> None:
+    """Hatch the cells ``where[j, i]`` of a grid with edges ``xe`` (i) and ``ye`` (j)."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Rectangle
+
+    cells = [Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j]) for j, i in zip(*np.nonzero(where))]
+    if cells:
+        ax.add_collection(PatchCollection(cells, match_original=False, zorder=2, **MASK_STYLE))
+
+
 def _marker_points(markers, dims) -> list[tuple[str, float, float]]:
     out = []
     for m in markers or ():
@@ -181,6 +215,10 @@ def plot_map(ds, quantities: Sequence[str] | None = None, *, dims: Sequence[str]
     nested = len(dims) == 4
     order = [dims[1], dims[0]] if not nested else [dims[1], dims[0], dims[3], dims[2]]
     adm = sub["admissible"].transpose(*order).values
+    masks = [(m & adm, label) for m, label in _masks(sub, order)]
+    masked = np.zeros(adm.shape, bool)
+    for m, _ in masks:
+        masked |= m
 
     n = len(quantities)
     nc = min(ncols, n)
@@ -191,7 +229,7 @@ def plot_map(ds, quantities: Sequence[str] | None = None, *, dims: Sequence[str]
     for k, q in enumerate(quantities):
         ax = axes[k // nc][k % nc]
         vals = sub[q].transpose(*order).values.astype(float)
-        vals = np.where(adm, vals, np.nan)
+        vals = np.where(adm & ~masked, vals, np.nan)
         cmap = colormaps["RdBu_r" if q in diverging else "viridis"].copy()
         cmap = cmap.with_extremes(bad=UNDEFINED_GREY)
         norm = _norm(q, vals, diverging)
@@ -207,6 +245,10 @@ def plot_map(ds, quantities: Sequence[str] | None = None, *, dims: Sequence[str]
                       interpolation="nearest", aspect="auto")
             ax.imshow(np.ma.masked_where(~img.mask, np.ones(img.shape)), origin="lower",
                       cmap=colors.ListedColormap(["white"]), interpolation="nearest", aspect="auto")
+            if masked.any():
+                hm = _mosaic(np.where(masked, 1.0, np.nan))
+                _hatch(ax, np.isfinite(hm.filled(np.nan)), np.arange(hm.shape[1] + 1) - 0.5,
+                       np.arange(hm.shape[0] + 1) - 0.5)
             oy, ox, iy, ix = vals.shape
             ax.set_xticks([b * (ix + 1) + (ix - 1) / 2 for b in range(ox)],
                           [f"{v:.2g}" for v in sub[dims[0]].values], fontsize=7)
@@ -222,6 +264,7 @@ def plot_map(ds, quantities: Sequence[str] | None = None, *, dims: Sequence[str]
             ax.set_facecolor(UNDEFINED_GREY)
             ax.pcolormesh(xs, ys, np.ma.masked_where(adm, np.ones_like(vals)), cmap=black,
                           shading="nearest", rasterized=True)
+            _hatch(ax, masked, _edges(xs), _edges(ys))
             for label, mx, my in _marker_points(markers, dims):
                 if xs.min() <= mx <= xs.max() and ys.min() <= my <= ys.max():
                     ax.plot([mx], [my], marker="o", ms=5, mfc="white", mec="red", mew=1.2)
@@ -238,6 +281,15 @@ def plot_map(ds, quantities: Sequence[str] | None = None, *, dims: Sequence[str]
         cb.ax.tick_params(labelsize=7)
     for k in range(n, nr * nc):
         axes[k // nc][k % nc].set_visible(False)
+    if masks:  # say what the hatching is, beside what black and grey are
+        from matplotlib.patches import Patch
+
+        handles = [Patch(label=label, **MASK_STYLE) for m, label in masks if m.any()]
+        if handles:
+            handles += [Patch(facecolor="black", label="inadmissible"),
+                        Patch(facecolor=UNDEFINED_GREY, label="undefined (no prediction)")]
+            fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), nc), fontsize=8,
+                       frameon=False)
     fig.suptitle(title or ds.attrs.get("description") or ds.attrs.get("title", ""), fontsize=10)
     if path is not None:
         save_figure(fig, path)
