@@ -198,3 +198,36 @@ def test_friction_map_says_it_is_a_friction_map_and_masks_where_the_skin_cannot_
         assert not _overlap(leg.get_window_extent(r), ax.get_tightbbox(r))
     assert _outside_figure(fig) == []
     plt.close(fig)
+
+
+# ------------------------------------------------------------------ fab/an_cell.gif
+def test_an_cell_gif_is_whole_in_every_frame_and_runs_to_theta_star(tmp_path, monkeypatch):
+    """The GIF's right panel was cropped (cut at the 3D axes' edge), and it ran to θmax, not to the
+    captioned θ*."""
+    from PIL import Image
+
+    from kiriskin.fab import pictures
+    from kiriskin.fab.report import GIF_DPI
+    from kiriskin.kinematics import design_max_state
+
+    d = catalogue.get("AN")
+    ts = float(design_max_state(d).theta_star)
+    seen = []
+    build = pictures.build_mesh
+    monkeypatch.setattr(pictures, "build_mesh", lambda design, theta, *a, **k: seen.append(theta) or
+                        build(design, theta, *a, **k))
+    gif = pictures.animate(d, tmp_path / "an_cell.gif", "cell", frames=4, fps=8, dpi=GIF_DPI // 2, size=3.5,
+                           theta_max=ts, end_name="θ*")
+    assert max(seen) == pytest.approx(ts) and ts < min(d.lam)
+    im = Image.open(gif)
+    assert im.n_frames == 6  # there and back
+    rc = matplotlib.rcParams  # the 3D axes' box in the picture, where matplotlib clips the drawing
+    for k in range(im.n_frames):
+        im.seek(k)
+        f = np.asarray(im.convert("RGB"))
+        h, w = f.shape[:2]
+        rows = slice(int(np.ceil((1 - rc["figure.subplot.top"]) * h)), int((1 - rc["figure.subplot.bottom"]) * h))
+        ink = np.flatnonzero((f[rows].min(axis=2) < 250).any(axis=0))  # the columns the cell is drawn in
+        left, right = rc["figure.subplot.left"] * w, rc["figure.subplot.right"] * w
+        assert left + 1.5 < ink.min() and ink.max() < right - 1.5, f"frame {k} is cut at the axes' edge"
+        assert ink.max() - ink.min() > 0.5 * (right - left)  # and drawn large enough to see

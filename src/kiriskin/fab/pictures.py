@@ -6,8 +6,8 @@ paper's yellow small AN and green large AP pop-ups). Geometry comes
 from :func:`kiriskin.fab.mesh.sheet_mesh` / :func:`kiriskin.fab.mesh.tube_mesh`, so a
 picture shows exactly what the mesh files contain.
 
-Animations run θ from 0 to the end of the valid range ``min λ`` (and back with
-``bounce``), written as GIF (Pillow, which comes with matplotlib) or as MP4 when
+Animations run θ from 0 to the end of the valid range ``min λ`` or to a given θ (the report's to
+θ*), and back with ``bounce``, every frame whole inside the picture, written as GIF (Pillow, which comes with matplotlib) or as MP4 when
 ``ffmpeg`` is on the PATH.
 """
 
@@ -54,15 +54,40 @@ def piece_polygons(mesh: Mesh) -> tuple[list[np.ndarray], list[tuple]]:
     return polys, colours
 
 
-def _setup_axes(ax, lo, hi, elev: float, azim: float) -> None:
+#: The largest zoom of a picture's 3D box, and the share of the axes its drawing may fill (:func:`_fit`).
+MAX_ZOOM, FILL = 1.3, 0.94
+
+
+def _setup_axes(ax, lo, hi, elev: float, azim: float, points=None) -> None:
+    """Limits, box aspect and view of a picture of the box ``lo``–``hi``, zoomed as far as every one of
+    ``points`` (default: the box's corners) stays inside the axes (:func:`_fit`)."""
     ctr, span = 0.5 * (lo + hi), np.asarray(hi - lo, float)
     span = np.maximum(span, 0.02 * span.max())  # a flat state still gets a visible z range
     ax.set_xlim(ctr[0] - span[0] / 2, ctr[0] + span[0] / 2)
     ax.set_ylim(ctr[1] - span[1] / 2, ctr[1] + span[1] / 2)
     ax.set_zlim(ctr[2] - span[2] / 2, ctr[2] + span[2] / 2)
-    ax.set_box_aspect(tuple(span), zoom=1.3)
     ax.view_init(elev=elev, azim=azim)
     ax.set_axis_off()
+    if points is None:
+        points = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    _fit(ax, tuple(span), np.asarray(points, float))
+
+
+def _fit(ax, aspect, points: np.ndarray) -> None:
+    """Set the box aspect's zoom so that ``points`` (n, 3) are drawn inside the axes, filling at most
+    :data:`FILL` of its width or height, and no more than :data:`MAX_ZOOM` (the drawing scales with the
+    zoom about the axes' centre). A fixed zoom of 1.3 cropped the AN cell at its right edge."""
+    from mpl_toolkits.mplot3d import proj3d
+
+    ax.set_box_aspect(aspect, zoom=1.0)
+    ax.apply_aspect()
+    x, y, _ = proj3d.proj_transform(points[:, 0], points[:, 1], points[:, 2], ax.get_proj())
+    xy = ax.transData.transform(np.c_[x, y])
+    box = ax.get_window_extent()
+    cx, cy = 0.5 * (box.x0 + box.x1), 0.5 * (box.y0 + box.y1)
+    reach = max(float(np.max(np.abs(xy[:, 0] - cx))) / (0.5 * box.width),
+                float(np.max(np.abs(xy[:, 1] - cy))) / (0.5 * box.height), 1e-9)
+    ax.set_box_aspect(aspect, zoom=min(MAX_ZOOM, FILL / reach))
 
 
 def _views(what: str) -> tuple[float, float]:
@@ -86,7 +111,7 @@ def snapshot(design: Design, theta: float, what: What = "cell", *, ax=None, elev
     ax.add_collection3d(Poly3DCollection(polys, facecolors=colours, edgecolors=(0.2, 0.2, 0.2, 1.0),
                                          linewidths=0.3), autolim=False)
     _setup_axes(ax, mesh.points.min(axis=0), mesh.points.max(axis=0), elev if elev is not None else e0,
-                azim if azim is not None else a0)
+                azim if azim is not None else a0, points=mesh.points)
     ax.set_title(f"{design.label()} {what}  θ = {theta:.3f} rad", fontsize=9)
     return ax.figure
 
@@ -100,9 +125,11 @@ def save_snapshot(design: Design, theta: float, path, what: What = "cell", *, dp
 
 
 def animate(design: Design, path, what: What = "cell", *, frames: int = 24, fps: int = 12, dpi: int = 80,
-            size: float = 4.0, bounce: bool = True, theta_max: float | None = None, progress=None,
-            **kw) -> Path:
-    """Animate the kinematic evolution θ: 0 → ``theta_max`` (default ``min λ``), GIF or MP4.
+            size: float = 4.0, bounce: bool = True, theta_max: float | None = None, end_name: str | None = None,
+            progress=None, **kw) -> Path:
+    """Animate the kinematic evolution θ: 0 → ``theta_max`` (default ``min λ``), GIF or MP4, zoomed so
+    that every frame stays whole inside the picture. ``end_name`` (e.g. ``"θ*"``) names ``theta_max``
+    in the title of the frames that reach it.
 
     ``progress(i, n)`` is called as frame ``i`` of ``n`` is written (a progress bar)."""
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
@@ -122,19 +149,20 @@ def animate(design: Design, path, what: What = "cell", *, frames: int = 24, fps:
     if bounce:
         thetas = np.concatenate([thetas, thetas[-2:0:-1]])
     meshes = [build_mesh(design, float(t), what, **kw) for t in thetas]
-    lo = np.min([m.points.min(axis=0) for m in meshes], axis=0)
-    hi = np.max([m.points.max(axis=0) for m in meshes], axis=0)
+    every = np.concatenate([m.points for m in meshes])
+    lo, hi = every.min(axis=0), every.max(axis=0)
     fig = Figure(figsize=(size, size))
     ax = fig.add_subplot(projection="3d")
     polys, colours = piece_polygons(meshes[0])
     coll = Poly3DCollection(polys, facecolors=colours, edgecolors=(0.2, 0.2, 0.2, 1.0), linewidths=0.3)
     ax.add_collection3d(coll, autolim=False)  # see snapshot(): limits come from the meshes
-    _setup_axes(ax, lo, hi, *_views(what))
+    _setup_axes(ax, lo, hi, *_views(what), points=every)  # every frame inside the picture
     title = ax.set_title("", fontsize=9)
 
     def update(i):
         coll.set_verts(piece_polygons(meshes[i])[0])
-        title.set_text(f"{design.label()} {what}  θ = {thetas[i]:.3f} rad")
+        at_end = end_name is not None and abs(thetas[i] - tmax) <= 1e-12
+        title.set_text(f"{design.label()} {what}  θ = {end_name + ' = ' if at_end else ''}{thetas[i]:.3f} rad")
         return coll, title
 
     anim = FuncAnimation(fig, update, frames=len(thetas), blit=False)

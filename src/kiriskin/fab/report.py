@@ -12,6 +12,9 @@ from kiriskin.fileio import atomic_open
 
 log = logging.getLogger(__name__)
 
+#: Resolution of the folding GIFs (3.5 in square): 262 px, the width the report shows them at.
+GIF_DPI = 75
+
 
 def demo_step(out_dir: Path) -> list[Path]:
     """Write ``out_dir/fab/``: per admissible design the cell substrate (SVG, DXF), the
@@ -40,8 +43,8 @@ def demo_step(out_dir: Path) -> list[Path]:
         if d.has_global_mechanism:
             ts = float(design_max_state(d).theta_star)
             files.append(mesh.write_mesh(mesh.sheet_mesh(d, ts, 3, 3, L=25.0), f"{base}_sheet.glb"))
-            files.append(pictures.animate(d, f"{base}_cell.gif", "cell", frames=10, fps=8, dpi=50, size=3.5,
-                                           theta_max=ts))  # to θ*, as the report's caption says
+            files.append(pictures.animate(d, f"{base}_cell.gif", "cell", frames=10, fps=8, dpi=GIF_DPI, size=3.5,
+                                           theta_max=ts, end_name="θ*"))  # to θ*, as the report's caption says
             entry["theta_star"] = ts
         index[name] = entry
     idx = out / "fab_summary.json"
