@@ -231,3 +231,36 @@ def test_an_cell_gif_is_whole_in_every_frame_and_runs_to_theta_star(tmp_path, mo
         left, right = rc["figure.subplot.left"] * w, rc["figure.subplot.right"] * w
         assert left + 1.5 < ink.min() and ink.max() < right - 1.5, f"frame {k} is cut at the axes' edge"
         assert ink.max() - ink.min() > 0.5 * (right - left)  # and drawn large enough to see
+
+
+# ------------------------------------------------------------------ designs/AP.png: the hinge numbers
+def test_hinge_numbers_contrast_with_their_flaps_and_do_not_overlap():
+    """White hinge numbers on light flaps (AP); types 1 and 3 were numbered on top of each other at the
+    centre, where their tips meet."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import to_rgb
+    from matplotlib.path import Path as MPath
+
+    from kiriskin.colours import HINGE_COLOURS
+    from kiriskin.geometry import cell_geometry, panel_flaps
+    from kiriskin.plots import contrast, draw_flat
+
+    d = catalogue.get("AP")
+    g = cell_geometry(d)
+    fig, ax = plt.subplots(figsize=(3.2, 3.2))
+    draw_flat(ax, d)
+    numbers = [t for t in ax.texts if (t.get_gid() or "").startswith("hinge-number-")]
+    assert sorted(int(t.get_text()) for t in numbers) == sorted(int(v) for v in g.hinge_type)
+    flaps = list(panel_flaps(g))
+    for t in numbers:
+        kind = int(t.get_text())
+        face = HINGE_COLOURS[kind]
+        assert contrast(to_rgb(t.get_color()), face) >= 4.5, (kind, t.get_color())
+        x, y = t.get_position()  # on a flap of its own type
+        assert any(MPath(tri).contains_point((x, y), radius=1e-9) for k, _s, tri in flaps
+                   if int(g.hinge_type[k]) == kind), (kind, x, y)
+        assert t.get_path_effects()  # and outlined, for where it spills off the flap
+    r = _renderer(fig)
+    boxes = [t.get_window_extent(r) for t in numbers]
+    assert not any(_overlap(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
+    plt.close(fig)

@@ -24,8 +24,55 @@ def _mpl():
     return plt
 
 
-def draw_flat(ax, design: Design, *, labels: bool = True) -> None:
-    """Flat cell on a 2D axes: panels, flaps coloured by hinge type, cuts, pivots."""
+def _luminance(colour) -> float:
+    """Relative luminance (WCAG 2) of a matplotlib colour."""
+    from matplotlib.colors import to_rgb
+
+    c = np.asarray(to_rgb(colour), float)
+    c = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return float(0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2])
+
+
+def contrast(a, b) -> float:
+    """The WCAG 2 contrast ratio of two colours (1 to 21; 4.5 and more reads as text).
+
+    >>> round(contrast("white", "black"), 1)
+    21.0
+    """
+    la, lb = sorted((_luminance(a), _luminance(b)), reverse=True)
+    return (la + 0.05) / (lb + 0.05)
+
+
+def text_colour(face) -> str:
+    """Black or white, whichever reads better on ``face`` (the larger contrast ratio).
+
+    >>> [text_colour(HINGE_COLOURS[k]) for k in (1, 2, 3, 4)]
+    ['black', 'black', 'white', 'white']
+    """
+    return "black" if contrast("black", face) >= contrast("white", face) else "white"
+
+
+def hinge_label_points(g) -> list[tuple[int, float, float]]:
+    """Where a flat cell's figure numbers each hinge: ``(hinge, x, y)`` at the centroid of the hinge's
+    flaps that meet at its tip (on the flaps' own colour, so two hinges whose tips coincide, e.g. types
+    1 and 3 at the centre of AP, are numbered on their own flaps, not on top of each other)."""
+    from kiriskin.geometry import panel_flaps
+
+    out = []
+    flaps = list(panel_flaps(g))
+    for k, tip in enumerate(g.tips):
+        tris = [tri for kk, _s, tri in flaps if kk == k and np.allclose(tri[1], tip, atol=1e-9)]
+        tris = tris or [tri for kk, _s, tri in flaps if kk == k]
+        if tris:
+            c = np.mean([np.mean(t, axis=0) for t in tris], axis=0)
+            out.append((k, float(c[0]), float(c[1])))
+    return out
+
+
+def draw_flat(ax, design: Design, *, labels: bool = True, fontsize: float = 8) -> None:
+    """Flat cell on a 2D axes: panels, flaps coloured by hinge type (and numbered with it, in black or
+    white by the flap's luminance, :func:`text_colour`), cuts, pivots."""
+    from matplotlib import patheffects
     from matplotlib.patches import Polygon
 
     from kiriskin.geometry import cell_geometry, panel_flaps
@@ -38,20 +85,24 @@ def draw_flat(ax, design: Design, *, labels: bool = True) -> None:
     for a, b in g.cuts:
         ax.plot([a[0], b[0]], [a[1], b[1]], color=CUT_COLOUR, lw=1.2, solid_capstyle="round")
     if labels:
-        for k, (x, y) in enumerate(g.tips):
-            ax.annotate(str(int(g.hinge_type[k])), (x, y), fontsize=7, ha="center", va="center",
-                        color="white", fontweight="bold")
+        for k, x, y in hinge_label_points(g):
+            t = int(g.hinge_type[k])
+            ink = text_colour(HINGE_COLOURS[t])
+            halo = "white" if ink == "black" else "black"
+            ax.text(x, y, str(t), fontsize=fontsize, ha="center", va="center", color=ink, fontweight="bold",
+                    gid=f"hinge-number-{k}",
+                    path_effects=[patheffects.withStroke(linewidth=1.5, foreground=halo, alpha=0.6)])
         ax.plot(*g.pivots.T, "ko", ms=2.5)
     ax.set_xlim(-g.Lx * 1.02, g.Lx * 1.02)
     ax.set_ylim(-g.Ly * 1.02, g.Ly * 1.02)
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
-    ax.set_title(f"{design.label()} ({design.family}), flat")
+    ax.set_title(f"{design.label()} ({design.family}), flat", fontsize=10)
 
 
-def draw_3d(ax, design: Design, theta: float) -> None:
-    """Rigidly folded cell at θ on a 3D axes."""
+def draw_3d(ax, design: Design, theta: float, *, title: str | None = None) -> None:
+    """Rigidly folded cell at θ on a 3D axes (titled with θ unless ``title`` says otherwise)."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     from kiriskin.configuration import configure
