@@ -233,6 +233,73 @@ def test_an_cell_gif_is_whole_in_every_frame_and_runs_to_theta_star(tmp_path, mo
         assert ink.max() - ink.min() > 0.5 * (right - left)  # and drawn large enough to see
 
 
+# ------------------------------------------------------------------ designs/*.png: Fig. 4, Fig. 6's cells
+#: The smallest text (px) a reader of the page can read at a glance.
+MIN_TEXT_PX = 10.0
+
+
+def _smallest_text_px(fig, dpi: float, shown_px: float) -> tuple[float, str]:
+    """The smallest font of the figure in screen pixels when its PNG (``dpi``) is shown ``shown_px`` wide
+    (never enlarged past its own width, as the page's ``max-width: 100%`` images), and that text."""
+    from matplotlib.text import Text
+
+    scale = min(1.0, shown_px / (fig.get_figwidth() * dpi))
+    sizes = [(t.get_fontsize() * dpi / 72.0 * scale, t.get_text()) for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip()]
+    return min(sizes)
+
+
+def test_fig4_figure_and_its_summary_box_read_at_the_page_width():
+    """The Fig. 4 summary box (and the legends) were unreadable at the page's size."""
+    import matplotlib.pyplot as plt
+
+    from kiriskin.plots import design_figure
+    from kiriskin.report_html import _CSS, PAGE_WIDTH
+
+    assert f"max-width:{PAGE_WIDTH}px" in _CSS
+    fig = design_figure(catalogue.get("FIG4"))
+    px, text = _smallest_text_px(fig, 120, PAGE_WIDTH)  # the catalogue step's dpi
+    assert px >= MIN_TEXT_PX, (px, text)
+    summary = [t for t in fig.texts + [t for ax in fig.axes for t in ax.texts] if "θ*" in t.get_text()]
+    assert summary and "max εx" in summary[0].get_text()
+    assert _outside_figure(fig) == []
+    r = _renderer(fig)  # the summary stays clear of the curves' panels
+    box = summary[0].get_window_extent(r)
+    assert not any(_overlap(box, ax.get_window_extent(r)) for ax in fig.axes if ax.axison and ax.name != "3d")
+    plt.close(fig)
+
+
+@pytest.mark.parametrize("name", ["SN", "AP", "NM"])
+def test_representative_cells_on_the_page_are_cards_legible_at_their_width(name, tmp_path):
+    """The representative-cell thumbnails (the whole design figure shown 480 px wide) were unreadable."""
+    import matplotlib.pyplot as plt
+
+    from kiriskin.plots import design_card
+    from kiriskin.report_html import CARD_WIDTH
+
+    fig = design_card(catalogue.get(name))
+    px, text = _smallest_text_px(fig, 120, CARD_WIDTH)
+    assert px >= MIN_TEXT_PX, (px, text)
+    assert _outside_figure(fig) == []
+    words = " ".join(t.get_text() for ax in fig.axes for t in ax.texts)
+    assert name in words and ("θ*" in words or "no positive" in words)
+    plt.close(fig)
+
+
+def test_the_page_shows_the_cards_of_the_representative_cells(tmp_path):
+    from kiriskin import report_html as rh
+
+    (tmp_path / "designs").mkdir()
+    for name in ("SN", "SP", "AN", "AP", "NM"):
+        for stem in (name, f"{name}_card"):
+            (tmp_path / "designs" / f"{stem}.png").write_bytes(b"")
+    page = rh.write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8")
+    for name in ("SN", "SP", "AN", "AP", "NM"):
+        assert f'src="designs/{name}_card.png" alt="designs/{name}_card.png" width="{rh.CARD_WIDTH}"' in page
+        assert f'href="designs/{name}.png"' in page  # the whole figure, a click away
+    assert 'width="480"' not in page[page.index('id="fig6"'):page.index('id="fig8"')]
+
+
 # ------------------------------------------------------------------ designs/AP.png: the hinge numbers
 def test_hinge_numbers_contrast_with_their_flaps_and_do_not_overlap():
     """White hinge numbers on light flaps (AP); types 1 and 3 were numbered on top of each other at the

@@ -134,7 +134,11 @@ def draw_3d(ax, design: Design, theta: float, *, title: str | None = None) -> No
     ax.set_box_aspect((1, 1, 0.5))
     ax.view_init(elev=35, azim=-60)
     ax.set_axis_off()
-    ax.set_title(f"θ = {theta:.3f} rad", fontsize=9)
+    ax.set_title(f"θ = {theta:.3f} rad" if title is None else title, fontsize=10, y=1.0)  # a fixed y: in line
+
+
+#: Font sizes (pt) of the design figure: legible where the report shows it (tests/test_figure_legibility.py).
+FONT, SMALL = 10.0, 9.0
 
 
 def draw_evolution(axes, design: Design, n: int = 200) -> None:
@@ -150,19 +154,20 @@ def draw_evolution(axes, design: Design, n: int = 200) -> None:
     a0.axhline(0, color="0.7", lw=0.5)
     if bool(m.positive):
         a0.axvline(float(m.theta_star), color="0.5", ls=":", lw=0.8, label="θ*")
-    a0.set_ylabel("strain")
-    a0.legend(fontsize=7, frameon=False)
+    a0.set_ylabel("strain", fontsize=FONT)
+    a0.legend(fontsize=SMALL, frameon=False)
     for i in range(4):
         a1.plot(th, s.h[:, i], color=HINGE_COLOURS[i + 1], label=f"h̄{i + 1}")
         a2.plot(th, s.A[:, i], color=HINGE_COLOURS[i + 1], label=f"Ā{i + 1}")
-    a1.set_ylabel("pop-up height h̄")
-    a2.set_ylabel("opening area Ā")
-    a1.legend(fontsize=7, frameon=False, ncol=2)
-    a2.legend(fontsize=7, frameon=False, ncol=2)
+    a1.set_ylabel("pop-up height h̄", fontsize=FONT)
+    a2.set_ylabel("opening area Ā", fontsize=FONT)
+    a1.legend(fontsize=SMALL, frameon=False, ncol=2)
+    a2.legend(fontsize=SMALL, frameon=False, ncol=2)
     for a in axes:
         a.set_xlim(0, th[-1])
+        a.tick_params(labelsize=SMALL)
     if not design.has_global_mechanism:
-        a0.set_title("no global mechanism: closed forms do not describe a real motion", fontsize=7, color="C3")
+        a0.set_title("no global mechanism:\nclosed forms describe no real motion", fontsize=SMALL, color="C3")
 
 
 def summary_text(design: Design) -> str:
@@ -189,7 +194,8 @@ def summary_text(design: Design) -> str:
 
 
 def design_figure(design: Design, path: str | Path | None = None, *, dpi: int = 120):
-    """One figure: flat cell, three 3D snapshots (0, θ*/2, θ*), evolution of strains, heights, areas.
+    """One figure: flat cell, three 3D snapshots (0, θ*/2, θ*), evolution of strains, heights, areas,
+    and the design's numbers (:func:`summary_text`), in type sizes legible at a page's width.
 
     For designs without the global mechanism the 3D snapshots are omitted (no rigid
     folding exists) and the curves are labelled as such. Returns the figure, and writes
@@ -198,8 +204,8 @@ def design_figure(design: Design, path: str | Path | None = None, *, dpi: int = 
     from kiriskin.kinematics import design_max_state
 
     plt = _mpl()
-    fig = plt.figure(figsize=(14, 7.5))
-    gs = fig.add_gridspec(2, 4, height_ratios=[1.25, 1])
+    fig = plt.figure(figsize=(12, 7))
+    gs = fig.add_gridspec(2, 4, height_ratios=[1.2, 1], width_ratios=[1, 1, 1, 1.15])
     draw_flat(fig.add_subplot(gs[0, 0]), design)
     m = design_max_state(design)
     t_end = float(m.theta_star) if bool(m.positive) else min(design.lam)
@@ -214,13 +220,67 @@ def design_figure(design: Design, path: str | Path | None = None, *, dpi: int = 
     axes = [fig.add_subplot(gs[1, i]) for i in range(3)]
     draw_evolution(axes, design)
     for a in axes:
-        a.set_xlabel("θ (rad)")
+        a.set_xlabel("θ (rad)", fontsize=FONT)
     ax = fig.add_subplot(gs[1, 3])
     ax.set_axis_off()
-    ax.text(0.0, 1.0, summary_text(design), va="top", ha="left", family="monospace", fontsize=8,
-            transform=ax.transAxes)
-    fig.suptitle(design.description or design.label(), fontsize=10)
+    ax.text(0.0, 1.0, summary_text(design), va="top", ha="left", family="monospace", fontsize=SMALL,
+            transform=ax.transAxes, linespacing=1.3)
+    fig.suptitle(design.description or design.label(), fontsize=11)
     fig.tight_layout()
+    snaps = [a for a in fig.axes if a.name == "3d"]
+    if snaps:  # tight_layout sizes each 3D box by its own drawing: give the snapshots one row's box
+        y0 = max(a.get_position().y0 for a in snaps)
+        y1 = min(a.get_position().y1 for a in snaps)
+        for a in snaps:
+            p = a.get_position()
+            a.set_position([p.x0, y0, p.width, y1 - y0])
+    if path is not None:
+        from kiriskin.figures import save_figure
+
+        save_figure(fig, path, dpi=dpi)
+        plt.close(fig)
+    return fig
+
+
+def card_text(design: Design) -> str:
+    """The few numbers of a design's card (:func:`design_card`): θ*, εx, εy and ν there, h̄ and Ā."""
+    from kiriskin.kinematics import design_max_state
+
+    m = design_max_state(design)
+    f = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
+    lines = [f"{design.label()} ({design.family})", f"ℓ̄ = {f(design.l)}", f"λ = {f(design.lam)}"]
+    if not design.has_global_mechanism:
+        lines.append("no global mechanism: the closed\nforms below describe no motion")
+    if bool(m.positive):
+        lines += [f"θ* = {float(m.theta_star):.3f} rad", f"εx = {float(m.eps_x):.3f}",
+                  f"εy = {float(m.eps_y):.3f}", f"ν = {float(m.nu):.2f}", f"h̄ = {f(m.h)}", f"Ā = {f(m.A)}"]
+    else:
+        lines.append("no positive εx")
+    return "\n".join(lines)
+
+
+def design_card(design: Design, path: str | Path | None = None, *, dpi: int = 120):
+    """A small figure of a design, legible at half a page's width: the flat cell with its hinge
+    numbers, the cell folded at θ* (flat and noted, without a global mechanism) and its numbers
+    (:func:`card_text`). Returns the figure, and writes it atomically when ``path`` is given."""
+    from kiriskin.kinematics import design_max_state
+
+    plt = _mpl()
+    fig = plt.figure(figsize=(6.4, 3.0), layout="constrained")
+    gs = fig.add_gridspec(1, 3, width_ratios=[1, 1.1, 1.05])
+    draw_flat(fig.add_subplot(gs[0, 0]), design, fontsize=9)
+    fig.axes[0].set_title("flat", fontsize=FONT)
+    m = design_max_state(design)
+    if design.has_global_mechanism and bool(m.positive):
+        draw_3d(fig.add_subplot(gs[0, 1], projection="3d"), design, float(m.theta_star), title="folded at θ*")
+    else:
+        ax = fig.add_subplot(gs[0, 1])
+        ax.text(0.5, 0.5, "no global mechanism:\nno rigid folded state", ha="center", va="center", fontsize=SMALL)
+        ax.set_axis_off()
+    ax = fig.add_subplot(gs[0, 2])
+    ax.set_axis_off()
+    ax.text(0.0, 0.5, card_text(design), va="center", ha="left", fontsize=SMALL, transform=ax.transAxes,
+            linespacing=1.35)
     if path is not None:
         from kiriskin.figures import save_figure
 

@@ -107,9 +107,10 @@ def write_summary(records: list[dict], csv_path: Path, md_path: Path,
 
 
 def catalogue_step(out_dir: Path) -> list[Path]:
-    """Main-job step: the catalogue's summary table (CSV, Markdown) and one figure per design."""
+    """Main-job step: the catalogue's summary table (CSV, Markdown), one figure per design and its card
+    (``designs/<name>.png``, ``designs/<name>_card.png``)."""
     from kiriskin import catalogue
-    from kiriskin.plots import design_figure
+    from kiriskin.plots import design_card, design_figure
 
     designs = catalogue.all_designs()
     records = [design_record(d) for d in designs]
@@ -123,7 +124,9 @@ def catalogue_step(out_dir: Path) -> list[Path]:
     for d in designs:
         path = fig_dir / f"{safe_stem(d.name)}.png"
         design_figure(d, path)
-        files.append(path)
+        card = fig_dir / f"{safe_stem(d.name)}_card.png"  # the small figure the report's Fig. 6 shows
+        design_card(d, card)
+        files += [path, card]
     return files
 
 

@@ -35,6 +35,12 @@ import numpy as np
 from kiriskin import __version__
 from kiriskin.fileio import atomic_open
 
+#: Width (px) of the page's column (the CSS's ``max-width`` of the body): the most a figure without a
+#: width of its own is shown at.
+PAGE_WIDTH = 1100
+#: Width (px) of a design's card on the page (two side by side).
+CARD_WIDTH = 520
+
 #: Files of the predicted-friction hook (relative to ``out/``), see the module docstring.
 PREDICTED_FRICTION = ("friction/predicted_friction.png", "friction/predicted_friction.json")
 
@@ -350,7 +356,8 @@ def _fig6(pg: _Page) -> None:
     reps = (("a-1", "SN"), ("a-2", "SP"), ("c-1", "AN"), ("d-1", "AP"))
     pg.add("<h3>Representative cells (Fig. 6 a-1, a-2, c-1, d-1)</h3>")
     for panel, name in reps:
-        pg.figure(f"designs/{name}.png", f"Fig. 6({panel}): {name} (Table 1), folded up to θ*.", width=480)
+        pg.figure(f"designs/{name}_card.png", f"Fig. 6({panel}): {name} (Table 1), flat and folded at θ*; "
+                  f"the whole figure: {pg.link(f'designs/{name}.png', f'designs/{name}.png')}.", width=CARD_WIDTH)
     pg.p("Tables: " + pg.link("maps/optima.md") + "; labelled data: " +
          ", ".join(pg.link(f"maps/study-{k}.nc") for k in "abcd") + " (open them in the explorer's map view).")
 
@@ -403,8 +410,9 @@ def _fig7(pg: _Page) -> None:
     for name in ("SN", "SP", "AN", "AP"):
         pg.figure(f"lab/cell_{name}.png", f"Fig. 7 ({name}) -3/-4: caliper means ± SD "
                   "(<span class=synthetic>SYNTHETIC</span>) beside the closed-form kinematics.", width=420)
-    pg.figure("designs/NM.png", "Fig. 7(e-1): NM (ℓ̄2 ≠ ℓ̄4). Its closed-form curves describe no real motion "
-              "(no global mechanism); the simulator's NM column above is the physical answer.", width=480)
+    pg.figure("designs/NM_card.png", "Fig. 7(e-1): NM (ℓ̄2 ≠ ℓ̄4). Its closed-form values describe no real motion "
+              "(no global mechanism); the simulator's NM column above is the physical answer. The whole figure: "
+              f"{pg.link('designs/NM.png')}.", width=CARD_WIDTH)
     pg.figure("sim/sim_cells_stress_strain.png", "Fig. 7 (-5): simulated stress–strain of the periodic cells.")
     pg.figure("sim/sim_cells_kinematics.png", "Fig. 7 (-3, -4): simulated strains and pop-up heights vs θ beside "
               "the closed form.")
