@@ -331,3 +331,47 @@ def test_hinge_numbers_contrast_with_their_flaps_and_do_not_overlap():
     boxes = [t.get_window_extent(r) for t in numbers]
     assert not any(_overlap(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
     plt.close(fig)
+
+
+# ------------------------------------------------------------------ mechanism/modes_SN.png
+def test_mode_figure_names_its_axes_and_reads_at_its_width_on_the_page(tmp_path, monkeypatch):
+    """mechanism/modes_SN.png had no axis labels (and its 9 pt type, on 11 in shown 480 px wide, read at
+    5 px)."""
+    from kiriskin.mechanism import plots
+    from kiriskin.mechanism.design import design_verdict
+    from kiriskin.report_html import MODES_WIDTH
+
+    seen = {}
+    monkeypatch.setattr(plots, "save_figure", lambda fig, path, **kw: seen.update(fig=fig, dpi=kw.get("dpi")))
+    v = design_verdict(catalogue.get("SN"))
+    plots.draw_modes(v.pivots.linear, tmp_path / "modes_SN.png", title=f"SN: {v.verdict}", unit="L")
+    fig = seen["fig"]
+    axes = _data_axes(fig)
+    assert [(ax.get_xlabel(), ax.get_ylabel()) for ax in axes] == [("x / L", "y / L")] * 2
+    px, text = _smallest_text_px(fig, seen["dpi"], MODES_WIDTH)
+    assert px >= MIN_TEXT_PX, (px, text)
+    assert _outside_figure(fig) == []
+    r = _renderer(fig)
+    assert not _overlap(axes[0].get_tightbbox(r), axes[1].get_tightbbox(r))
+
+
+# ------------------------------------------------------------------ Fig. 9: peak counts
+def test_peak_counts_print_as_counts_in_the_report(tmp_path):
+    """Peak counts printed '6.0000': the shipped (SYNTHETIC) friction data reduced as the demo's lab step
+    does, then the page."""
+    import re
+
+    from kiriskin import report_html as rh
+    from kiriskin.lab.report import DATA_DIR, friction_report
+
+    friction_report([DATA_DIR / "friction"], tmp_path / "lab")
+    page = rh.write_index_html(tmp_path, mechanism_verdicts=False).read_text(encoding="utf-8")
+    fig9 = page[page.index('id="fig9"'):page.index('id="crawl"')]
+    table = fig9[fig9.index("<table>"):fig9.index("</table>")]
+    head = re.findall(r"<th>(.*?)</th>", table)
+    rows = [re.findall(r"<td[^>]*>(.*?)</td>", r) for r in re.findall(r"<tr>(.*?)</tr>", table)[1:]]
+    assert rows
+    for col in ("peaks per stroke up (mean)", "peaks per stroke down (mean)"):
+        k = head.index(col)
+        for r in rows:
+            assert re.fullmatch(r"\d+(\.\d)?", r[k]), (col, r[k])  # 6 or 6.5, never 6.0000

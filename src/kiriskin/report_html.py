@@ -40,6 +40,8 @@ from kiriskin.fileio import atomic_open
 PAGE_WIDTH = 1100
 #: Width (px) of a design's card on the page (two side by side).
 CARD_WIDTH = 520
+#: Width (px) of a mechanism-mode figure on the page (kiriskin.mechanism.plots.FIGSIZE reads there).
+MODES_WIDTH = 720
 
 #: Files of the predicted-friction hook (relative to ``out/``), see the module docstring.
 PREDICTED_FRICTION = ("friction/predicted_friction.png", "friction/predicted_friction.json")
@@ -683,13 +685,13 @@ def _fig11(pg: _Page, *, verdicts: bool = True) -> None:
         pg.p("Paper Fig. 10: one local mechanism per pop-up (12 for its truss), the global one only without the "
              "pop-ups (a hierarchy).")
     pg.figure("mechanism/modes_SN.png", "Paper Fig. 10(e): SN's pivots-only truss, its mechanism mode and a "
-              "self-stress.", width=480)
+              "self-stress.", width=MODES_WIDTH)
     others = [rel for rel in _present(pg, "mechanism", "modes_*.png") if rel != "mechanism/modes_SN.png"]
     if others:
         pg.add("<details><summary>The other designs' pivots-only trusses (mechanism mode, self-stress)</summary>")
         for rel in others:
             pg.figure(rel, f"{_e(Path(rel).stem.removeprefix('modes_'))}: pivots-only truss, its first mechanism "
-                      "mode and first self-stress.", width=480)
+                      "mode and first self-stress.", width=MODES_WIDTH)
         pg.add("</details>")
     pg.figure("mechanism/path_AP.png", "The finite mechanism followed by continuation (AP): εx, εy along the "
               "path over Eq. (3) — a second route to the closed form.", width=420)

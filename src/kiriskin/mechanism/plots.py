@@ -9,6 +9,11 @@ import numpy as np
 from kiriskin.figures import save_figure
 
 
+#: Size (in) of the mode figure: its 9-10 pt type reads at about 11 px where the report shows it
+#: (``kiriskin.report_html.MODES_WIDTH``, 720 px).
+FIGSIZE = (8.0, 4.4)
+
+
 def draw_modes(la, path: str | Path, *, mode: int = 0, stress: int = 0, title: str = "",
                unit: str = "L") -> Path:
     """Two panels: mechanism ``mode`` (in-plane arrows; out-of-plane as circle sizes) and
@@ -24,7 +29,7 @@ def draw_modes(la, path: str | Path, *, mode: int = 0, stress: int = 0, title: s
     X = fw.nodes[:, :2]
     r = fw.bar_vectors()[:, :2]
     segs = np.stack([X[fw.bars[:, 0]], X[fw.bars[:, 0]] + r], axis=1)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.2))
+    fig, axes = plt.subplots(1, 2, figsize=FIGSIZE)  # legible at the report's MODES_WIDTH
     for ax in axes:
         ax.set_aspect("equal")
         ax.add_collection(LineCollection(segs, colors="0.75", linewidths=0.8))
@@ -47,7 +52,7 @@ def draw_modes(la, path: str | Path, *, mode: int = 0, stress: int = 0, title: s
             if big.any():
                 ax.legend(loc="lower right", fontsize=8)
         strain = ", ".join(f"{v:.3g}" for v in np.ravel(eps)) if eps.size else "none"
-        ax.set_title(f"mechanism {mode % la.m + 1} of {la.m} (cell strains: {strain})", fontsize=9)
+        ax.set_title(f"mechanism {mode % la.m + 1} of {la.m}\n(cell strains: {strain})", fontsize=9)
     else:
         ax.set_title("no internal mechanism", fontsize=9)
     ax = axes[1]
