@@ -157,7 +157,7 @@ def animate(design: Design, path, what: What = "cell", *, frames: int = 24, fps:
     coll = Poly3DCollection(polys, facecolors=colours, edgecolors=(0.2, 0.2, 0.2, 1.0), linewidths=0.3)
     ax.add_collection3d(coll, autolim=False)  # see snapshot(): limits come from the meshes
     _setup_axes(ax, lo, hi, *_views(what), points=every)  # every frame inside the picture
-    title = ax.set_title("", fontsize=9)
+    title = ax.set_title("", fontsize=11)  # about 11 px in the report's 262 px GIFs
 
     def update(i):
         coll.set_verts(piece_polygons(meshes[i])[0])
