@@ -7,8 +7,8 @@ from :func:`kiriskin.fab.mesh.sheet_mesh` / :func:`kiriskin.fab.mesh.tube_mesh`,
 picture shows exactly what the mesh files contain.
 
 Animations run θ from 0 to the end of the valid range ``min λ`` or to a given θ (the report's to
-θ*), and back with ``bounce``, every frame whole inside the picture, written as GIF (Pillow, which comes with matplotlib) or as MP4 when
-``ffmpeg`` is on the PATH.
+θ*), and back with ``bounce``, every frame whole inside the picture, written as GIF (Pillow, which
+comes with matplotlib) or as MP4 when ``ffmpeg`` is on the PATH.
 """
 
 from __future__ import annotations

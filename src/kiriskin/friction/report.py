@@ -102,8 +102,9 @@ def refinement_markdown(strips: dict, tubes: dict) -> str:
 
 
 #: The title of the demo's friction map: what it is (not one of the paper's maps).
-MAP_TITLE = ("friction map: kiriskin's periodic-strip prediction over the parameters\nof study (d), the grid of paper "
-             "Fig. 6(d) (this map is not in the paper):\nhinge angles λ2 and λ1 = λ3 = λ4; w = 0, ℓ = (0.2, 0.7, 0.2, 0.7)")
+MAP_TITLE = ("friction map: kiriskin's periodic-strip prediction over the parameters\n"
+             "of study (d), the grid of paper Fig. 6(d) (this map is not in the paper):\n"
+             "hinge angles λ2 and λ1 = λ3 = λ4; w = 0, ℓ = (0.2, 0.7, 0.2, 0.7)")
 
 
 def friction_map_figure(ds, path=None):

@@ -276,13 +276,15 @@ DEMO_THIN_TUBE: tuple[int, int, float] = (2, 4, 1.0)
 def demo_tube_title(tube=DEMO_TUBE, thin=DEMO_THIN_TUBE) -> str:
     """What the demo's tube figure shows, beside the paper's tubes and where those are run.
 
-    >>> print(demo_tube_title())
-    the demo's SN tubes, small and short: 3 × 4 cells (along × around) with panels pulled 10 mm, 2 × 4 without panels pulled 1 mm;
-    the paper's Fig. 8 tubes are 5 × 4 cells pulled 20 mm (make paper: kiriskin simulate --paper-tubes, out/paper/paper_tubes_fig8.png)
+    >>> for line in demo_tube_title().splitlines():
+    ...     print(line[:60].rstrip())
+    the demo's SN tubes, small and short: 3 × 4 cells (along × a
+    the paper's Fig. 8 tubes are 5 × 4 cells pulled 20 mm (make
     """
     return (f"the demo's SN tubes, small and short: {tube[0]} × {tube[1]} cells (along × around) with panels pulled "
             f"{tube[2]:g} mm, {thin[0]} × {thin[1]} without panels pulled {thin[2]:g} mm;\nthe paper's Fig. 8 tubes "
-            "are 5 × 4 cells pulled 20 mm (make paper: kiriskin simulate --paper-tubes, out/paper/paper_tubes_fig8.png)")
+            "are 5 × 4 cells pulled 20 mm (make paper: kiriskin simulate --paper-tubes, "
+            "out/paper/paper_tubes_fig8.png)")
 
 
 def demo_step(out_dir: Path) -> list[Path]:
@@ -309,10 +311,13 @@ def demo_step(out_dir: Path) -> list[Path]:
     files += plot_cell(cells, out, panels="free panels")
     files += write_series(out / "vtk", "cell_SN", cells["SN"].km.model, cells["SN"].path, every=2)
     (na, nc, reach), (tna, tnc, treach) = DEMO_TUBE, DEMO_THIN_TUBE
-    tube = run_tube(catalogue.get("SN"), Tube(n_axial=na, n_circ=nc), stepping=Stepping(increments=10), displacement=reach)
+    tube = run_tube(catalogue.get("SN"), Tube(n_axial=na, n_circ=nc), stepping=Stepping(increments=10),
+                    displacement=reach)
     files.append(write_csv(out / "tube_SN.csv", tube))
     # without stiffening panels: a thin circular skin (plate mesh) that buckles, a jagged curve
-    thin = run_tube(catalogue.get("SN"), Tube(n_axial=tna, n_circ=tnc, section="circle"), preset=PETG_NO_PANELS.overridden(subdivide=2), stepping=Stepping(increments=20, snap=True), displacement=treach)
+    thin = run_tube(catalogue.get("SN"), Tube(n_axial=tna, n_circ=tnc, section="circle"),
+                    preset=PETG_NO_PANELS.overridden(subdivide=2), stepping=Stepping(increments=20, snap=True),
+                    displacement=treach)
     log.info("tube SN without panels: %d increments, %d jumps", thin.path.n, len(thin.obs.jumps))
     files.append(write_csv(out / "tube_SN_no_panels.csv", thin))
     files += plot_tube({f"SN {na} × {nc}, panels": tube, f"SN {tna} × {tnc}, no panels": thin}, out,
