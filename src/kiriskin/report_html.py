@@ -35,6 +35,14 @@ import numpy as np
 from kiriskin import __version__
 from kiriskin.fileio import atomic_open
 
+#: Width (px) of the page's column (the CSS's ``max-width`` of the body): the most a figure without a
+#: width of its own is shown at.
+PAGE_WIDTH = 1100
+#: Width (px) of a design's card on the page (two side by side).
+CARD_WIDTH = 520
+#: Width (px) of a mechanism-mode figure on the page (kiriskin.mechanism.plots.FIGSIZE reads there).
+MODES_WIDTH = 720
+
 #: Files of the predicted-friction hook (relative to ``out/``), see the module docstring.
 PREDICTED_FRICTION = ("friction/predicted_friction.png", "friction/predicted_friction.json")
 
@@ -346,13 +354,23 @@ def _fig6(pg: _Page) -> None:
         if rows:
             pg.add(comparison_table(rows))
         pg.figure(f"maps/{name}.png", f"kiriskin's maps of study ({key}): max εx, εy, ν, h̄1..4, Ā1..4 and the "
-                  "asymmetries at θ*. Paper: Fig. 6(" + key + ").")
+                  "asymmetries at θ*. Paper: Fig. 6(" + key + "). " + _nu_rule())
     reps = (("a-1", "SN"), ("a-2", "SP"), ("c-1", "AN"), ("d-1", "AP"))
     pg.add("<h3>Representative cells (Fig. 6 a-1, a-2, c-1, d-1)</h3>")
     for panel, name in reps:
-        pg.figure(f"designs/{name}.png", f"Fig. 6({panel}): {name} (Table 1), folded up to θ*.", width=480)
+        pg.figure(f"designs/{name}_card.png", f"Fig. 6({panel}): {name} (Table 1), flat and folded at θ*; "
+                  f"the whole figure: {pg.link(f'designs/{name}.png', f'designs/{name}.png')}.", width=CARD_WIDTH)
     pg.p("Tables: " + pg.link("maps/optima.md") + "; labelled data: " +
          ", ".join(pg.link(f"maps/study-{k}.nc") for k in "abcd") + " (open them in the explorer's map view).")
+
+
+def _nu_rule() -> str:
+    """How the maps colour ν (:data:`kiriskin.maps.plots.NU_RANGE_PERCENTILE`), said under each map."""
+    from kiriskin.maps.plots import NU_RANGE_PERCENTILE
+
+    return (f"ν is coloured on ± the {NU_RANGE_PERCENTILE:g}th percentile of |ν| over the panel's defined points, "
+            "symmetric about 0: ν diverges where εx → 0, and the larger |ν| take the end colours (the colour bar's "
+            "arrows).")
 
 
 def _closed_form_error(rows: list[dict], name: str) -> float | None:
@@ -394,8 +412,9 @@ def _fig7(pg: _Page) -> None:
     for name in ("SN", "SP", "AN", "AP"):
         pg.figure(f"lab/cell_{name}.png", f"Fig. 7 ({name}) -3/-4: caliper means ± SD "
                   "(<span class=synthetic>SYNTHETIC</span>) beside the closed-form kinematics.", width=420)
-    pg.figure("designs/NM.png", "Fig. 7(e-1): NM (ℓ̄2 ≠ ℓ̄4). Its closed-form curves describe no real motion "
-              "(no global mechanism); the simulator's NM column above is the physical answer.", width=480)
+    pg.figure("designs/NM_card.png", "Fig. 7(e-1): NM (ℓ̄2 ≠ ℓ̄4). Its closed-form values describe no real motion "
+              "(no global mechanism); the simulator's NM column above is the physical answer. The whole figure: "
+              f"{pg.link('designs/NM.png')}.", width=CARD_WIDTH)
     pg.figure("sim/sim_cells_stress_strain.png", "Fig. 7 (-5): simulated stress–strain of the periodic cells.")
     pg.figure("sim/sim_cells_kinematics.png", "Fig. 7 (-3, -4): simulated strains and pop-up heights vs θ beside "
               "the closed form.")
@@ -420,8 +439,14 @@ def _fig8(pg: _Page) -> None:
         pg.add(comparison_table(rows))
     else:
         pg.missing("tube simulations not run in this build (simulator step)")
-    pg.figure("sim/sim_tube_force_displacement.png", "kiriskin's tube force–displacement: SN with panels "
-              "(mechanism-like) and the thin skin without panels. Paper: Fig. 8(a).")
+    from kiriskin.sim.report import DEMO_THIN_TUBE, DEMO_TUBE
+
+    (na, nc, reach), (tna, tnc, treach) = DEMO_TUBE, DEMO_THIN_TUBE
+    pg.figure("sim/sim_tube_force_displacement.png", "kiriskin's tube force–displacement, the demo's small, short "
+              f"SN tubes: {na} × {nc} cells (along × around) with panels pulled {reach:g} mm (mechanism-like) and "
+              f"{tna} × {tnc} cells of thin skin without panels pulled {treach:g} mm. The paper's Fig. 8(a) tubes "
+              "are 5 × 4 cells pulled 20 mm; <code>make paper</code> (<code>kiriskin simulate --paper-tubes</code>) "
+              "runs those into <code>out/paper/</code>, too long for the demo.")
     pg.figure("lab/tension_all.png", "Tension tests (<span class=synthetic>SYNTHETIC</span> example data): "
               "mean ± SD over trials beside the generating curve.")
 
@@ -458,8 +483,10 @@ def _fig9(pg: _Page) -> None:
             pg.figure(rel, f"{_e(name)}: the predicted drag of the tube, force on the rod vs travel, both strokes "
                       "(kiriskin friction, the demo's stroke).", width=900)
         for rel in _present(pg, "friction", "map_*.png"):
-            pg.figure(rel, "The periodic strip's predicted friction over the grid of paper study (d) (anisotropy, "
-                      "up, down and normal force); not a figure of the paper.", width=1000)
+            pg.figure(rel, "A friction map: the periodic strip's predicted friction over the grid of paper study (d) "
+                      "(anisotropy, up, down and normal force); not a figure of the paper. Hatched: the skin cannot "
+                      "open there (its hinge angles, near 0, stop it short of the tube's opening), so no friction of "
+                      "an opened skin is shown.", width=1000)
     else:
         pg.add(f'<p class="hook">Predicted friction: <b>not available in this build</b>. The friction model is '
                f'separate work; when its demo step writes <code>{PREDICTED_FRICTION[0]}</code> (and '
@@ -658,13 +685,13 @@ def _fig11(pg: _Page, *, verdicts: bool = True) -> None:
         pg.p("Paper Fig. 10: one local mechanism per pop-up (12 for its truss), the global one only without the "
              "pop-ups (a hierarchy).")
     pg.figure("mechanism/modes_SN.png", "Paper Fig. 10(e): SN's pivots-only truss, its mechanism mode and a "
-              "self-stress.", width=480)
+              "self-stress.", width=MODES_WIDTH)
     others = [rel for rel in _present(pg, "mechanism", "modes_*.png") if rel != "mechanism/modes_SN.png"]
     if others:
         pg.add("<details><summary>The other designs' pivots-only trusses (mechanism mode, self-stress)</summary>")
         for rel in others:
             pg.figure(rel, f"{_e(Path(rel).stem.removeprefix('modes_'))}: pivots-only truss, its first mechanism "
-                      "mode and first self-stress.", width=480)
+                      "mode and first self-stress.", width=MODES_WIDTH)
         pg.add("</details>")
     pg.figure("mechanism/path_AP.png", "The finite mechanism followed by continuation (AP): εx, εy along the "
               "path over Eq. (3) — a second route to the closed form.", width=420)
