@@ -33,6 +33,22 @@ def refinement() -> str:
     return refinement_markdown(strips, tubes)
 
 
+def increments() -> str:
+    """The drag's increment study: the coarse AP tube of tests/test_friction_tube.py on the default rough
+    foam at every density of INCREMENT_STUDY (tests/test_friction_increments.py checks the table)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_friction_tube import N_AXIAL, SETUP
+
+    from kiriskin import catalogue
+    from kiriskin.friction.params import ROUGHNESS_RMS
+    from kiriskin.friction.report import INCREMENT_STUDY, increments_markdown
+    from kiriskin.friction.tube import predict_tube
+
+    drag = SETUP.with_(roughness_rms=ROUGHNESS_RMS)
+    return increments_markdown({ipm: predict_tube(catalogue.get("AP"), drag.with_(increments_per_mm=ipm),
+                                                  n_axial=N_AXIAL) for ipm in INCREMENT_STUDY})
+
+
 def main() -> int:
     sys.path.insert(0, str(ROOT / "tests"))
     from test_friction_tube import N_AXIAL, SETUP
@@ -52,7 +68,8 @@ def main() -> int:
 
     catalogue_strip = predict_strip([catalogue.get(n) for n in STRIP_DESIGNS])
     for key, table in (("findings", docs_table(strip, tubes, SETUP, N_AXIAL)), ("coarse-tubes", tubes_table(tubes)),
-                       ("strip", strip_markdown(catalogue_strip)), ("contact-points", refinement())):
+                       ("strip", strip_markdown(catalogue_strip)), ("contact-points", refinement()),
+                       ("increments", increments())):
         begin, end = f"<!-- {key}:begin -->\n", f"<!-- {key}:end -->"
         text = text[:text.index(begin) + len(begin)] + table + text[text.index(end):]
         print(table)

@@ -8,7 +8,7 @@ import pytest
 
 from kiriskin.errors import KiriskinError
 from kiriskin.sim.bc import NodalLoad, Support
-from kiriskin.sim.contact import CONTACT, Contact, Inertia, Plane, Step, run_steps
+from kiriskin.sim.contact import CONTACT, Contact, Dynamics, Inertia, Plane, Step, run_steps
 from kiriskin.sim.laws import linear
 from kiriskin.sim.model import Model
 from kiriskin.sim.imperfection import Shape
@@ -159,6 +159,35 @@ def test_a_node_that_keeps_sliding_stays_on_kinetic_friction():
     assert np.allclose(T[after:], muk * N_LOAD, rtol=MU_TOL)
     saw = run_steps(m, bcs, steps, contact=plane_contact(mus, muk))
     assert len(saw.slip_events) > 10
+
+
+def test_kinetic_persistence_is_the_overdamped_limit_of_a_slow_drive():
+    """Why the drag's quasi-static increments keep a sliding node on kinetic friction: integrated in
+    time (HHT-α), the spring-dragged block with a mass and a strong viscous drag (damping ratio 5),
+    driven at a speed far below the one its slip would reach, breaks loose at µs N once and then
+    slides on at µk N — it never comes to rest, so static friction never re-applies. That is what
+    ``kinetic_persists`` gives quasi-statically, and not the saw-tooth of every increment at rest."""
+    m, bcs = block()
+    mus, muk = 0.4, 0.3
+    mass = np.full(3, 1e-3)  # t: with k_s = 10 N/mm, ω = 100 rad/s
+    damping = 1000.0  # 1/s: a_M / (2 ω) = 5, overdamped
+    travel, duration = 1.0, 20.0  # 0.05 mm/s; a slip's excess (µs - µk) N over a_M m moves at 0.5 mm/s
+    steps = [Step(increments=2), Step(move=[(1, "x", travel)], increments=500, dynamic=True, duration=duration,
+                                      dynamics=Dynamics(mass_damping=damping))]
+    h = run_steps(m, bcs, steps, contact=plane_contact(mus, muk), inertia=Inertia(mass=mass))
+    assert h.completed, h.message
+    assert len(h.slip_events) == 1
+    T = np.abs(h.tangential_N[:, 0])
+    assert T.max() == pytest.approx(mus * N_LOAD, rel=MU_TOL)
+    after = T[int(np.argmax(T)) + 1:]
+    # sliding on: friction at µk N (less the viscous share a_M m V = 0.05 N of the spring's pull, which
+    # the friction does not carry: it is the block's own) to Coulomb's tolerance
+    np.testing.assert_allclose(after[len(after) // 4:], muk * N_LOAD, rtol=MU_TOL)
+    quasi = run_steps(m, bcs, [Step(increments=2), Step(move=[(1, "x", travel)], increments=200)],
+                      contact=plane_contact(mus, muk, kinetic_persists=True))
+    Tq = np.abs(quasi.tangential_N[:, 0])
+    assert len(quasi.slip_events) == 1
+    assert Tq[-1] == pytest.approx(after[-1], rel=MU_TOL)
 
 
 def test_equal_coefficients_give_no_slip_events():

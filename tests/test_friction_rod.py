@@ -2,10 +2,13 @@
 spring, which sets the stick-slip of a drag on a flat foam as it does in a real test.
 
 With a rigid rod the 2 × 4 AP slides steadily on the flat foam (no slip events: every node slides
-together once the stroke has started). Held by a spring ``k`` the tube sticks until the spring
-carries µs N, slips to where it carries µk N (quasi-static: the increment ends at rest) and reloads:
-a saw-tooth whose drop is ``(µs − µk) N`` and whose period is that drop over ``k`` in drive travel,
-each to one increment of the drive (the peak is the last stuck increment).
+together once the stroke has started). Held by a spring ``k``, under the drag's default law (a
+sliding node stays on kinetic friction: the continuous drive's quasi-static limit) the tube breaks
+loose once at µs N and then slides on at µk N: without inertia nothing brings it back to rest. With
+every increment at rest (``kinetic_persists=False``: each slip ends at rest, as the overshoot of an
+inertial slip does) it sticks until the spring carries µs N, slips to where it carries µk N and
+reloads: a saw-tooth whose drop is ``(µs − µk) N`` and whose period is that drop over ``k`` in drive
+travel, each to one increment of the drive (the peak is the last stuck increment).
 """
 
 from __future__ import annotations
@@ -31,7 +34,21 @@ SAW_TOL = 1e-3
 
 @pytest.fixture(scope="module")
 def soft():
-    return predict_tube(catalogue.get("AP"), FLAT.with_(rod_stiffness=0.5), n_axial=N_AXIAL)
+    return predict_tube(catalogue.get("AP"), FLAT.with_(rod_stiffness=0.5, kinetic_persists=False), n_axial=N_AXIAL)
+
+
+def test_a_compliant_rod_breaks_loose_once_under_the_continuous_drive(soft):
+    """The default law: one slip event up, then the rod carries kinetic friction (where every increment
+    at rest gives the saw-tooth of the test below)."""
+    s = FLAT.with_(rod_stiffness=0.5)
+    assert s.kinetic_persists
+    p = predict_tube(catalogue.get("AP"), s, n_axial=N_AXIAL)
+    assert p.message == ""
+    up = p.direction > 0
+    assert len(p.slip_events["up"]) == 1 < len(soft.slip_events["up"])
+    ratio = p.force_N[up] / p.normal_N[up]
+    tail = ratio[3 * len(ratio) // 4:]  # after the break-loose, about halfway up (µs N / k of drive travel)
+    np.testing.assert_allclose(tail, s.mu_k, rtol=SAW_TOL)
 
 
 def test_a_stiff_rod_drags_as_the_rigid_rod():

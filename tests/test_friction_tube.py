@@ -332,15 +332,20 @@ def test_the_mirror_image_of_a_tube_drag_is_the_mirrored_design_dragged_the_othe
 MIRROR_FORCE_TOL = 1e-5
 
 
-def test_the_drag_takes_the_kinetic_law_when_asked():
-    """``kinetic_persists`` reaches the drag's contact: on the 2 x 4 AP's 1 mm strokes with node contact the
-    two laws differ (on the facet points every increment carries every point past its stick range, and
-    the two laws agree)."""
+def test_the_drag_takes_the_friction_law_it_is_given_and_reports_its_progress():
+    """``kinetic_persists`` (the default) reaches the drag's contact: on the 2 x 4 AP's 1 mm strokes with
+    node contact the two laws differ (on the facet points at 8 increments per mm every increment carries
+    every point past its stick range, and the two laws agree). The progress is by increments done:
+    it never falls and reaches 1 at the end only."""
     s = SETUP.with_(stroke_mm=1.0, subdivisions=1)
-    rest = predict_tube(catalogue.get("AP"), s, n_axial=2)
-    kin = predict_tube(catalogue.get("AP"), s.with_(kinetic_persists=True), n_axial=2)
+    assert s.kinetic_persists is True
+    seen = []
+    kin = predict_tube(catalogue.get("AP"), s, n_axial=2, progress=seen.append)
+    rest = predict_tube(catalogue.get("AP"), s.with_(kinetic_persists=False), n_axial=2)
     assert rest.message == kin.message == ""
     assert not np.allclose(rest.force_N, kin.force_N, rtol=1e-3)
+    assert np.all(np.diff(seen) >= 0) and seen[-1] == 1.0
+    assert max(seen[:-1]) < 1.0
     with pytest.raises(ValueError, match="kinetic_persists"):
         DragSetup(kinetic_persists="yes")
 

@@ -3,7 +3,7 @@
 ::
 
     kiriskin friction AN [--open 20] [--gap MM] [--facing corner|face] [--stroke 30] [--cycles 1]
-                         [--first up|down] [--kinetic-persists] [--rod-stiffness N_PER_MM] [--check-mirror]
+                         [--first up|down] [--no-kinetic-persists] [--rod-stiffness N_PER_MM] [--check-mirror]
                          [--mu 0.4] [--mu-kinetic 0.3] [--foam-modulus 0.25] [--foam-thickness 6]
                          [--foam linear|crushable|CURVE.csv] [--foam-plateau 0.03]
                          [--roughness 0.15] [--correlation 1.0] [--seed 0] [--increments-per-mm 8]
@@ -27,6 +27,7 @@ unknowns file.
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -49,10 +50,10 @@ def register(sub) -> None:
     p.add_argument("--stroke", type=float, default=None, dest="stroke_mm",
                    help=f"stroke up and down, mm (default {P.STROKE_MM:g})")
     p.add_argument("--cycles", type=int, default=None, help="up-and-down cycles (default 1)")
-    p.add_argument("--kinetic-persists", action="store_true", default=None,
-                   help="tube: a node that slipped stays on kinetic friction at the next increment of its stroke "
-                        "(converges with the increment where snaps are few; default: every increment starts at "
-                        "rest; docs/friction.md)")
+    p.add_argument("--kinetic-persists", action=argparse.BooleanOptionalAction, default=None,
+                   help="tube: a point that slipped stays on kinetic friction at the next increment of its stroke "
+                        "(the default: a continuous drive); --no-kinetic-persists: every increment starts at rest "
+                        "(static friction re-applies at every increment; docs/friction.md)")
     p.add_argument("--first", choices=("up", "down"), default=None,
                    help="tube: the first stroke of each cycle (default up); the mirrored design dragged down first "
                         "is the design dragged up first, reflected")
@@ -465,13 +466,13 @@ def _run_sand(args) -> int:
 
 
 def _options() -> dict:
-    """Every ``kiriskin friction`` option: dest -> (its long flag, its default), from the parser itself."""
-    import argparse
-
+    """Every ``kiriskin friction`` option: dest -> (its long flag, its default), from the parser itself
+    (a ``--x/--no-x`` pair by its ``--x``)."""
     sub = argparse.ArgumentParser().add_subparsers()
     register(sub)
     parser = next(iter(sub.choices.values()))
-    return {a.dest: (max(a.option_strings, key=len) if a.option_strings else a.dest, a.default)
+    return {a.dest: (max((o for o in a.option_strings if not o.startswith("--no-")), key=len)
+                     if a.option_strings else a.dest, a.default)
             for a in parser._actions if a.dest != "help"}
 
 

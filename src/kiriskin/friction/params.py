@@ -33,15 +33,16 @@ in the paper; the defaults below are estimates with their reasoning, and every o
 * **Roughness** of the foam (its open cut cells): random, ``ROUGHNESS_RMS = 0.15 mm`` and
   ``ROUGHNESS_CORRELATION = 1.0 mm`` — of the order of a PE foam's cell size (~1 mm).
 * **Stick** regularisation ``TANGENTIAL_RATIO = 10``: the tangential penalty over the normal one.
-* **Sliding between increments** ``kinetic_persists = False``: every quasi-static increment starts at
-  rest, so static friction tests every node at every increment. ``True``: a node that slipped is still
-  sliding at the next increment of its stroke (kinetic friction tests it; a node that sticks comes to
-  rest), the law of a skin sliding continuously. At rest, each node saw-tooths at the scale
-  ``(µs − µk) p / κ_t`` of the stick regularisation once the increment is below it: on the 3 × 4 SN
-  (default rough foam) the mean up force rose from 30.4 to 33.3 N and the slip events from 0.17 to 20
-  per mm between 8 and 64 increments per mm, where kinetic persistence gave 30.4 to 29.7 N and 0.17 to
-  0.5 per mm. But with kinetic persistence the 5 × 4 AP's 30 mm up stroke stops at 11 mm (Newton
-  diverges at a snap), so the default stays at rest (docs/notes).
+* **Sliding between increments** ``kinetic_persists = True``: a point that slipped in a quasi-static
+  increment is still sliding at the next one of its stroke (kinetic friction tests it); one that
+  sticks comes to rest, and each stroke starts at rest. This is the quasi-static limit of a
+  continuous drive: a contact driven through a compliance at a vanishing speed, with no inertia,
+  breaks loose at ``µs N`` once and then slides on at ``µk N`` (its velocity never returns to zero,
+  so static friction never re-applies); stick–slip then comes from the skin's snaps and from the
+  points that do stop. ``False``: every increment starts at rest, as if the drive dwelt at each
+  increment long enough for static friction to return; then every point saw-tooths at the scale
+  ``(µs − µk) p / κ_t`` of the stick regularisation once the increment is below it, and the forces and
+  slip events depend on the increment (docs/friction.md, *Sliding between increments*).
 * **Gap** ``d``: the paper places the foam "slightly" beyond the largest half-diameter so that the
   end caps clear it (Appendix D.3's erratum, docs/friction.md: d ≈ 3.2 cm, not mm). Default: the
   distance from the axis to the cap's side facing the foam plus ``GAP_CLEARANCE = 0.5 mm``.
@@ -164,7 +165,7 @@ class DragSetup:
     roughness_correlation: float = ROUGHNESS_CORRELATION
     seed: int = 0
     first: Literal["up", "down"] = "up"
-    kinetic_persists: bool = False
+    kinetic_persists: bool = True
     increments_per_mm: float | None = None
     rate_mm_s: float = RATE_MM_S
     rod_stiffness: float | None = None

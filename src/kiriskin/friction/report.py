@@ -101,6 +101,32 @@ def refinement_markdown(strips: dict, tubes: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: Increment densities (per mm) of the drag's increment study (docs/friction.md).
+INCREMENT_STUDY: tuple[float, ...] = (4.0, 8.0, 16.0)
+
+
+def increments_markdown(tubes: dict) -> str:
+    """The drag's increment study as a Markdown table: per increment density (``tubes[ipm]``, a
+    TubePrediction), the means of the second half of each stroke, the anisotropy, the slip events up
+    and down with their drops (in % of the drag's largest force, largest first), the snaps and the
+    energy the increments created."""
+    from kiriskin.friction.findings import tube_numbers
+
+    head = ["increments per mm", "up (N)", "down (N)", "anisotropy down/up", "slip events up / down",
+            "their drops (% of the largest force)", "snaps", "energy created"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for ipm, p in tubes.items():
+        t = tube_numbers(p)
+        scale = float(np.max(np.abs(p.force_N)))
+        drops = sorted((e["drop_N"] for v in p.slip_events.values() for e in v), reverse=True)
+        drop_text = ", ".join(f"{100 * d / scale:.1f}" for d in drops) or "none"
+        created = "n/a" if p.energy is None else f"{p.energy.created:.3f}"
+        lines.append(f"| {ipm:g} | {t['up']:.4g} | {-t['down']:.4g} | {t['anisotropy']:.4f} | "
+                     f"{len(p.slip_events.get('up', []))} / {len(p.slip_events.get('down', []))} | {drop_text} | "
+                     f"{len(p.jumps)} | {created} |")
+    return "\n".join(lines) + "\n"
+
+
 #: The title of the demo's friction map: what it is (not one of the paper's maps).
 MAP_TITLE = ("friction map: kiriskin's periodic-strip prediction over the parameters\n"
              "of study (d), the grid of paper Fig. 6(d) (this map is not in the paper):\n"

@@ -361,8 +361,12 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
     total = APPROACH_INCREMENTS + 2 * setup.cycles * n_stroke
 
     def tick(h):
-        if progress is not None:
-            progress(0.2 + 0.8 * h.n / (total + 1))
+        # by the increments done (step, increment of the last record), not the records: a crossing's
+        # sub-increments and the peaks before jumps add records
+        if progress is not None and h.n:
+            si, k = int(h.step[-1]), int(h.increment[-1])
+            done = k if si == 0 else APPROACH_INCREMENTS + (si - 1) * n_stroke + k
+            progress(0.2 + 0.8 * min(done / total, 1.0))
 
     contact_start = _shifted(contact, start)
     stepping = CONTACT.with_(max_iter=DRAG_MAX_ITER, max_move=DRAG_MAX_JUMP, damping=DRAG_DAMPING)
