@@ -63,10 +63,15 @@ def test_bracket_orders_the_estimates():
 
 
 def test_yield_angle_of_the_uncut_strip():
-    # σ = E t κ / (2 (1 − ν²)) reaches 50 MPa at κ = φ / w
+    # σ_yy = E t κ / (2 (1 − ν²)), σ_xx = ν σ_yy: von Mises reaches 50 MPa at κ = φ / w
     c = C.Crease()
     phi = c.yield_angle(50.0)
-    assert c.E * c.t * (phi / c.width) / (2 * (1 - c.nu ** 2)) == pytest.approx(50.0)
+    s_yy = c.E * c.t * (phi / c.width) / (2 * (1 - c.nu ** 2))
+    s_xx = c.nu * s_yy
+    assert math.sqrt(s_xx ** 2 - s_xx * s_yy + s_yy ** 2) == pytest.approx(50.0)
+    assert C.mises([s_xx, s_yy, 0, 0, 0, 0]) == pytest.approx(50.0)
+    assert C.yield_angle([1.0, 2.0], [40.0, 60.0], 50.0) == pytest.approx(1.5)
+    assert math.isnan(C.yield_angle([1.0], [10.0], 50.0))
 
 
 def test_fit_and_validity():
@@ -154,6 +159,17 @@ def test_uncut_strip_with_nu_zero_is_exact(ccx, tmp_path):
 
 
 @pytest.mark.slow
+def test_uncut_strip_surface_stress_is_the_closed_form(ccx, tmp_path):
+    """The stresses read from the expanded shells: the uncut strip's middle against cylindrical bending
+    (small strain: +1.5 % at 10°, 0.05 mm mesh; at 0.1 mm and 40° it is +3 %, the mesh's and the finite
+    strain's share)."""
+    c = C.Crease(dash=0.0)
+    r = C.virtual_test(c, Ccx(folder=tmp_path), size=0.05, angle=math.radians(20), increments=2, stress=True)
+    np.testing.assert_allclose(r.ligament_stress, c.surface_mises(r.angle), rtol=CYLINDRICAL_TOL)
+    assert np.all(r.peak_stress >= r.ligament_stress)
+
+
+@pytest.mark.slow
 def test_perforated_crease_lies_in_its_bracket(ccx, tmp_path):
     c = C.Crease()
     r = C.small_angle(c, Ccx(folder=tmp_path), size=0.1, job="perf")
@@ -189,7 +205,7 @@ def _script():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("key", ["law", "uncut", "convergence", "study", "ends"])
+@pytest.mark.parametrize("key", ["law", "uncut", "convergence", "study", "ends", "yield"])
 def test_the_docs_tables_are_the_codes(ccx, tmp_path, key):
     """docs/crease.md's tables are what scripts/crease_tables.py computes (regenerate with it)."""
     assert _block(key) == _script().tables(tmp_path, which=(key,))[key]

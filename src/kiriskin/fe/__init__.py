@@ -23,6 +23,7 @@ Layers (one module per concept; imports point one way)::
                          fallback; the observables of ``kiriskin simulate``; FEResult
     layout_run           sheets pulled at their end pivots, tubes between their caps; observables
     vtk                  VTU / PVD output for ParaView (meshio, the ``fab`` extra)
+    crease               the perforated crease's moment-rotation law: plate-theory bracket, CalculiX virtual test
 
 Units: mm, N, MPa, as in :mod:`kiriskin.sim`. See ``docs/fe.md``.
 """

@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -160,11 +160,18 @@ class Crease:
             raise bad_value("band", f"0 <= band <= width = {self.width:g} mm", band)
         return self.D / (self.width + b * (1.0 / self.ligament - 1.0))
 
+    def surface_mises(self, angle):
+        """The uncut strip's surface von Mises stress (MPa) at the fold ``angle`` (rad): cylindrical bending,
+        ``σ_yy = E t κ / (2 (1 − ν²))`` with ``κ = φ / w``, ``σ_xx = ν σ_yy`` (no strain along the crease),
+        so ``σ_vM = σ_yy √(1 − ν + ν²)``."""
+        s_yy = self.E * self.t * (np.asarray(angle, float) / self.width) / (2.0 * (1.0 - self.nu ** 2))
+        return s_yy * math.sqrt(1.0 - self.nu + self.nu ** 2)
+
     def yield_angle(self, yield_stress: float = 50.0) -> float:
-        """Fold angle (rad) at which the uncut strip's surface reaches ``yield_stress`` (MPa, PETG's 50):
-        ``σ = E' t κ / 2`` in cylindrical bending (``E' = E / (1 − ν²)``), ``κ = φ / w``. The perforated
-        strip's ligaments get there earlier (:attr:`CreaseTest.max_stress`)."""
-        return 2.0 * yield_stress * (1.0 - self.nu ** 2) * self.width / (self.E * self.t)
+        """Fold angle (rad) at which the uncut strip's surface reaches ``yield_stress`` (MPa, PETG's 50) in
+        von Mises (:meth:`surface_mises`). The perforated crease's ligaments get there earlier
+        (:attr:`CreaseTest.ligament_stress`)."""
+        return float(yield_stress / self.surface_mises(1.0))
 
 
 def effective_band(crease: Crease, k: float) -> float:
@@ -301,7 +308,7 @@ def crease_model(crease: Crease, size: float = 0.05, *, n_pitch: int = 1, kerf_s
 TABLE_POINTS = 4
 
 
-def deck(cm: CreaseModel, angle: float, increments: int = 20) -> str:
+def deck(cm: CreaseModel, angle: float, increments: int = 20, *, stress: bool = False) -> str:
     """The ``.inp`` text: the strip folded to the total ``angle`` (rad) in ``increments`` equal increments
     (``*STATIC, NLGEOM``; ccx may cut an increment back).
 
@@ -348,7 +355,10 @@ def deck(cm: CreaseModel, angle: float, increments: int = 20) -> str:
     line_a = [n for n, dy in zip(cm.band_a, cm.dy_a) if dy == 0]
     cards += ["*BOUNDARY"] + D.boundary(line_a, 2, 3)
     cards += ["*NODE PRINT, NSET=BANDA", "U, RF", "*NODE PRINT, NSET=MASTERB", "U",
-              "*EL PRINT, ELSET=EALL, TOTALS=ONLY", "ELSE", "*END STEP"]
+              "*EL PRINT, ELSET=EALL, TOTALS=ONLY", "ELSE"]
+    if stress:  # the expanded shells' stresses at their top, middle and bottom nodes
+        cards += ["*EL FILE, OUTPUT=3D", "S"]
+    cards += ["*END STEP"]
     return "\n".join(cards) + "\n"
 
 
@@ -380,6 +390,8 @@ class CreaseTest:
     seconds: float
     completed: bool
     message: str = ""
+    ligament_stress: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    peak_stress: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def energy_moment(self) -> np.ndarray:
@@ -426,17 +438,19 @@ MAX_ANGLE = math.radians(150.0)
 
 def virtual_test(crease: Crease, ccx: Ccx, *, size: float = 0.05, n_pitch: int = 1, angle: float = MAX_ANGLE,
                  increments: int = 30, kerf_size: float | None = None, ends: str = "mirror",
-                 job: str = "crease") -> CreaseTest:
+                 job: str = "crease", stress: bool = False) -> CreaseTest:
     """Fold the meshed crease to ``angle`` (rad, total) in ccx (``ccx.folder`` required; ``ccx.threads``,
     ``ccx.timeout``) and read its law. A run that stops early returns what converged (``completed =
-    False`` and ccx's message); one with nothing converged raises :class:`~kiriskin.fe.runner.CalculixError`."""
+    False`` and ccx's message); one with nothing converged raises :class:`~kiriskin.fe.runner.CalculixError`.
+    ``stress``: also write the stresses and read the surface von Mises stress at the ligament's middle and
+    its peak over the strip (:func:`surface_stresses`)."""
     from kiriskin.fe.results import read_kept
     from kiriskin.fe.runner import CalculixError
 
     if ccx.folder is None:
         raise bad_value("ccx.folder", "a folder for the crease's deck and results", ccx.folder)
     cm = crease_model(crease, size, n_pitch=n_pitch, kerf_size=kerf_size, ends=ends)
-    text = deck(cm, angle, increments)
+    text = deck(cm, angle, increments, stress=stress)
     t0 = time.perf_counter()
     failed: Exception | None = None
     try:
@@ -447,7 +461,65 @@ def virtual_test(crease: Crease, ccx: Ccx, *, size: float = 0.05, n_pitch: int =
         dat_path = Path(ccx.folder) / f"{job}.dat"
     seconds = time.perf_counter() - t0
     dat = read_kept(dat_path, "BANDA", failed)
-    return law(cm, dat, angle, seconds, failed)
+    out = law(cm, dat, angle, seconds, failed)
+    if stress:
+        lig, peak = surface_stresses(cm, Path(ccx.folder) / f"{job}.frd", out.angle / angle)
+        out = replace(out, ligament_stress=lig, peak_stress=peak)
+    return out
+
+
+def mises(S) -> np.ndarray:
+    """Von Mises stress of stress rows ``(…, 6)`` ordered xx, yy, zz, xy, yz, zx."""
+    S = np.asarray(S, float)
+    xx, yy, zz, xy, yz, zx = (S[..., i] for i in range(6))
+    return np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2) + 3.0 * (xy ** 2 + yz ** 2 + zx ** 2))
+
+
+def surface_stresses(cm: CreaseModel, frd_path, times) -> tuple[np.ndarray, np.ndarray]:
+    """From the ``.frd`` stresses of the expanded shells (``OUTPUT=3D``) at each step time of ``times``: the
+    von Mises stress (MPa) at the surfaces' point of the period's end line ``x = 0`` nearest the crease's
+    middle ``y = 0`` (the middle of a ligament, or of the uncut strip), the larger of the two faces, and the
+    peak over every surface node of the strip (panel bands and their edge lines left out; at the slots'
+    corners the stress is singular, so the peak grows with mesh refinement)."""
+    from kiriskin.fe.results import FRD_TIME_TOL, read_frd
+    from kiriskin.fe.runner import CalculixError
+
+    frd = read_frd(frd_path)
+    X = frd.nodes
+    c = cm.crease
+    tol = 1e-6 * max(cm.L, c.width)
+    surf = np.abs(np.abs(X[:, 2]) - 0.5 * c.t) < 1e-6 * max(c.t, 1.0)
+    strip = surf & (np.abs(X[:, 1]) < 0.5 * c.width - tol)
+    end = strip & (np.abs(X[:, 0]) < tol)
+    y_mid = np.min(np.abs(X[end, 1]))
+    mid = end & (np.abs(np.abs(X[:, 1]) - y_mid) < tol)
+    index = {int(n): i for i, n in enumerate(frd.node_ids)}
+    blocks = frd.select("STRESS")
+    values = np.array([b.value for b in blocks])
+    lig, peak = [], []
+    for t in np.asarray(times, float):
+        hit = np.flatnonzero(np.abs(values - t) <= FRD_TIME_TOL * max(abs(t), 1e-12))
+        if len(hit) == 0:
+            raise CalculixError(f"no .frd stress block at step time {t:g} in {Path(frd_path).parent}")
+        b = blocks[hit[0]]
+        vm = np.full(len(X), np.nan)
+        rows = np.array([index[int(n)] for n in b.ids])
+        vm[rows] = mises(b.values[:, :6])
+        lig.append(np.nanmax(vm[mid]))
+        peak.append(np.nanmax(vm[strip]))
+    return np.array(lig), np.array(peak)
+
+
+def yield_angle(angle, stress, yield_stress: float = 50.0) -> float:
+    """The fold angle where ``stress`` (MPa, rising from 0 at 0) first reaches ``yield_stress``, interpolated
+    linearly (from the origin before the first increment); ``nan`` if it never does."""
+    a = np.concatenate([[0.0], np.asarray(angle, float)])
+    s = np.concatenate([[0.0], np.asarray(stress, float)])
+    over = np.flatnonzero(s >= yield_stress)
+    if len(over) == 0:
+        return float("nan")
+    i = over[0]
+    return float(a[i - 1] + (yield_stress - s[i - 1]) / (s[i] - s[i - 1]) * (a[i] - a[i - 1]))
 
 
 def law(cm: CreaseModel, dat, angle: float, seconds: float = float("nan"),
@@ -615,4 +687,35 @@ def ends_markdown(tests: list[CreaseTest]) -> str:
     for t in tests:
         what = "uncut" if t.crease.dash == 0 else "default"
         rows.append(f"| {what} | {t.ends} | {t.n_pitch} | {t.k:.4g} | {t.k / t.crease.k_plate:.4f} |")
+    return "\n".join(rows) + "\n"
+
+
+#: The stress runs: fold and increments (15° steps), PETG's yield stress (MPa).
+STRESS_ANGLE = math.radians(60.0)
+STRESS_INCREMENTS = 4
+YIELD_STRESS = 50.0
+
+
+def stress_runs(crease: Crease, ccx: Ccx, sizes=CONVERGENCE_SIZES) -> list[CreaseTest]:
+    """The crease folded to :data:`STRESS_ANGLE` with its stresses, at every element size of ``sizes``
+    (``ccx.folder``/``stress-<i>``)."""
+    return [virtual_test(crease, _sub(ccx, f"stress-{i}"), size=s, angle=STRESS_ANGLE, increments=STRESS_INCREMENTS,
+                         stress=True) for i, s in enumerate(sizes)]
+
+
+def yield_markdown(tests: list[CreaseTest], yield_stress: float = YIELD_STRESS) -> str:
+    """First yield (von Mises = ``yield_stress``) of each stress run: at the ligament's middle and anywhere
+    (the slots' corners), against the uncut strip's closed form."""
+    a0 = f"{np.degrees(tests[0].angle[0]):.0f}°"
+    rows = [f"| crease | element size (mm) | σ_vM at the ligament's middle, {a0} (MPa) | yield there at φ | "
+            f"peak σ_vM, {a0} (MPa) | peak yields at φ |", "|---|---|---|---|---|---|"]
+    for t in tests:
+        c = t.crease
+        what = "uncut" if c.dash == 0 else f"dash {c.dash:g} / pitch {c.pitch:g}"
+        a_l, a_p = yield_angle(t.angle, t.ligament_stress, yield_stress), yield_angle(t.angle, t.peak_stress, yield_stress)
+        rows.append(f"| {what} | {t.size:g} | {t.ligament_stress[0]:.3g} | {_f(np.degrees(a_l), 3)}° "
+                    f"| {t.peak_stress[0]:.3g} | {_f(np.degrees(a_p), 3)}° |")
+    c = tests[0].crease.with_(dash=0.0)
+    rows += ["", f"Uncut strip, closed form (cylindrical bending): σ_vM = {float(c.surface_mises(tests[0].angle[0])):.3g} "
+             f"MPa at {a0}, yield ({yield_stress:g} MPa) at {np.degrees(c.yield_angle(yield_stress)):.3g}°."]
     return "\n".join(rows) + "\n"
