@@ -76,7 +76,7 @@ def comparison_markdown(k: float) -> str:
     return "\n".join(rows) + "\n"
 
 
-KEYS = ("law", "uncut", "convergence", "study", "ends")
+KEYS = ("law", "uncut", "convergence", "study", "ends", "yield")
 
 
 def tables(folder: Path, which=KEYS) -> dict:
@@ -105,6 +105,11 @@ def tables(folder: Path, which=KEYS) -> dict:
         ends = ends_runs(folder)
         out["ends"] = C.ends_markdown(ends)
         out["_ends_runs"] = ends
+    if "yield" in which:
+        runs = C.stress_runs(C.Crease(), Ccx(folder=folder)) + C.stress_runs(C.Crease(dash=0.0), Ccx(folder=folder / "uncut"),
+                                                                            sizes=C.CONVERGENCE_SIZES[1:2])
+        out["yield"] = C.yield_markdown(runs)
+        out["_yield_runs"] = runs
     return out
 
 
@@ -164,7 +169,7 @@ def main(argv=None) -> int:
     print("run times (s, ccx wall):")
     runs = [blocks["_law"], blocks["_uncut"], *[t for pair in blocks["_convergence_runs"] for t in pair if t is not None],
             *[t for v in blocks["_study_runs"].values() for t in v],
-            *blocks["_ends_runs"]]
+            *blocks["_ends_runs"], *blocks["_yield_runs"]]
     for t in runs:
         print(f"  size {t.size:g} pitches {t.n_pitch} ends {t.ends} nodes {t.n_nodes} "
               f"to {max(t.angle) * 57.29578:.0f} deg: "
