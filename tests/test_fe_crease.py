@@ -114,6 +114,35 @@ def test_mesh_cuts_the_dashes_and_pairs_the_ends():
     assert {cm.model.sections[i].name for i in np.unique(sec)} == {"crease", "panel"}
 
 
+@pytest.mark.parametrize("n_pitch", [1, 3])
+def test_round_ended_slots_are_cut_and_the_mesh_conforms(n_pitch):
+    c = C.Crease()
+    cm = C.crease_model(c, 0.05, n_pitch=n_pitch, round_ends=True)
+    from kiriskin.fe.mesh import Mesh
+
+    nodes2 = cm.model.nodes[:-1, :2]
+    el = cm.model.elements
+    area = Mesh(nodes2, el, np.zeros(len(el), np.int64), ()).area()
+    assert np.all(area > 0)
+    r = 0.5 * c.kerf
+    slot = (c.dash - c.kerf) * c.kerf + math.pi * r ** 2
+    total = cm.L * (c.width + 2 * 0.05) - n_pitch * slot
+    assert area.sum() == pytest.approx(total, rel=1e-3)  # the arcs are inscribed polygons
+    assert area.sum() > total
+    # conforming: no corner-to-corner edge has more than two elements, and the free edges are exactly the
+    # outline and the slots (the free edges' total length)
+    E = np.sort(np.concatenate([el[:, [0, 1]], el[:, [1, 2]], el[:, [2, 0]]]), axis=1)
+    u, cnt = np.unique(E, axis=0, return_counts=True)
+    assert cnt.max() == 2
+    free = u[cnt == 1]
+    length = np.linalg.norm(nodes2[free[:, 0]] - nodes2[free[:, 1]], axis=1).sum()
+    outline = 2 * (cm.L + c.width + 2 * 0.05)
+    slots = n_pitch * (2 * (c.dash - c.kerf) + 2 * math.pi * r)
+    assert length == pytest.approx(outline + slots, rel=2e-3)
+    with pytest.raises(KiriskinError, match="^crease dash must satisfy"):
+        C.crease_model(C.Crease(dash=0.05, kerf=0.1), 0.05, round_ends=True)
+
+
 def test_deck_prescribes_the_turn_exactly_at_the_table_points():
     c = C.Crease(dash=0.0)
     cm = C.crease_model(c, 0.2)
@@ -205,7 +234,7 @@ def _script():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("key", ["law", "uncut", "convergence", "study", "ends", "yield"])
+@pytest.mark.parametrize("key", ["law", "uncut", "convergence", "study", "ends", "yield", "round"])
 def test_the_docs_tables_are_the_codes(ccx, tmp_path, key):
     """docs/crease.md's tables are what scripts/crease_tables.py computes (regenerate with it)."""
     assert _block(key) == _script().tables(tmp_path, which=(key,))[key]

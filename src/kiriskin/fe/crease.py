@@ -229,12 +229,14 @@ class CreaseModel:
 
 
 def crease_model(crease: Crease, size: float = 0.05, *, n_pitch: int = 1, kerf_size: float | None = None,
-                 ends: str = "mirror", panel_band: float | None = None) -> CreaseModel:
+                 ends: str = "mirror", panel_band: float | None = None, round_ends: bool = False) -> CreaseModel:
     """Mesh ``n_pitch`` pitches of the crease (S6, element size ``size`` mm; ``kerf_size``, default
     ``size / 2``, in the band of the dashes) with one element row of panel beyond each edge, the dashes
     ``dash × kerf`` cut out, centred at ``(i + ½) pitch``, so the ends ``x = 0, L`` lie in the middle of a
     ligament. ``panel_band``: the width of the prescribed panel bands (default one element, at most w/2; the
-    law does not depend on it: 0.05 and 0.2 mm gave the same k to 2e-6 on the uncut strip)."""
+    law does not depend on it: 0.05 and 0.2 mm gave the same k to 2e-6 on the uncut strip). ``round_ends``:
+    the slots end in semicircles of radius kerf/2 (a laser's slot; the burned length stays ``dash``), the
+    material round them meshed as fans of triangles; default square ends (a rectangle ``dash × kerf``)."""
     from kiriskin.fe.mesh import mesh_polygons
 
     if not (_finite(size) and size > 0):
@@ -246,14 +248,22 @@ def crease_model(crease: Crease, size: float = 0.05, *, n_pitch: int = 1, kerf_s
     ks = 0.5 * size if kerf_size is None else kerf_size
     if not (_finite(ks) and ks > 0):
         raise bad_value("kerf_size", "kerf_size > 0 (mm)", kerf_size)
+    if round_ends not in (True, False):
+        raise bad_value("round_ends", "True or False", round_ends)
     c = crease
     p, w = c.pitch, c.width
     L = n_pitch * p
     cut = c.dash > 0
+    r = 0.5 * c.kerf
+    if cut and round_ends and not c.dash >= c.kerf:
+        raise bad_value("crease dash", f"dash >= kerf = {c.kerf:g} mm for round-ended slots", c.dash)
     xs = [0.0]
     for i in range(n_pitch):
-        if cut:
-            xs += [(i + 0.5) * p - 0.5 * c.dash, (i + 0.5) * p + 0.5 * c.dash]
+        xc = (i + 0.5) * p
+        if cut and round_ends:  # the caps' chords: where each semicircle starts
+            xs += [xc - 0.5 * c.dash, xc - 0.5 * c.dash + r, xc + 0.5 * c.dash - r, xc + 0.5 * c.dash]
+        elif cut:
+            xs += [xc - 0.5 * c.dash, xc + 0.5 * c.dash]
         xs.append((i + 1) * p)
     band = min(size, 0.5 * w) if panel_band is None else panel_band
     if not (_finite(band) and band > 0):
@@ -264,12 +274,45 @@ def crease_model(crease: Crease, size: float = 0.05, *, n_pitch: int = 1, kerf_s
     kerf_row = 2 if cut else -1  # the row of the dashes (between ys[2] and ys[3])
     V = {(i, j): (x, y) for i, x in enumerate(xs) for j, y in enumerate(ys)}
     polys, sizes = [], []
+    per = 5 if round_ends else 3  # intervals of xs per pitch
+    fine = min(size, float(ks), c.kerf)
+    n_arc = max(2, int(math.ceil(0.5 * math.pi * r / fine)))  # segments of each quarter circle
     for i in range(len(xs) - 1):
         for j in range(len(ys) - 1):
-            if j == kerf_row and i % 3 == 1:  # between a dash's two ends, inside the kerf: the slot
+            q = i % per
+            if j != kerf_row or (not round_ends and q != 1) or (round_ends and q in (0, 4)):
+                poly = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)]
+                if j == kerf_row and round_ends:  # a ligament: the cap's apex on its edge toward the slot
+                    mid = ("apex", i + 1) if q == 0 else ("apex", i)
+                    V[mid] = (xs[i + 1] if q == 0 else xs[i], 0.0)
+                    poly = poly[:2] + [mid] + poly[2:] if q == 0 else poly + [mid]
+                polys.append(poly)
+                sizes.append(fine if j == kerf_row else size)
                 continue
-            polys.append([(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)])
-            sizes.append(min(size, float(ks), c.kerf) if j == kerf_row else size)
+            if not round_ends or q == 2:  # the slot
+                continue
+            # a cap (q = 1: the left end, its apex at xs[i]; q = 3: the right end, apex at xs[i + 1]):
+            # the material around the semicircle, as fans of triangles from the cell's two outer corners
+            apex_i, chord_i = (i, i + 1) if q == 1 else (i + 1, i)
+            xa, xch = xs[apex_i], xs[chord_i]
+            sgn = 1.0 if xa > xch else -1.0
+            V[("apex", apex_i)] = (xa, 0.0)
+            for side, jj in ((1.0, j + 1), (-1.0, j)):
+                arc = [(chord_i, jj)]
+                for k in range(1, n_arc):
+                    th = 0.5 * math.pi * k / n_arc
+                    key = ("arc", chord_i, side, k)
+                    V[key] = (xch + sgn * r * math.sin(th), side * r * math.cos(th))
+                    arc.append(key)
+                arc.append(("apex", apex_i))
+                corner = (apex_i, jj)
+                for a, b in zip(arc[:-1], arc[1:]):
+                    tri = [corner, a, b]
+                    P = np.array([V[k] for k in tri])
+                    if (P[1, 0] - P[0, 0]) * (P[2, 1] - P[0, 1]) - (P[1, 1] - P[0, 1]) * (P[2, 0] - P[0, 0]) < 0:
+                        tri = tri[::-1]
+                    polys.append(tri)
+                    sizes.append(fine)
     m = mesh_polygons(V, polys, size, sizes)
     N = len(m.nodes)
     tol = 1e-7 * max(L, w)
@@ -438,18 +481,18 @@ MAX_ANGLE = math.radians(150.0)
 
 def virtual_test(crease: Crease, ccx: Ccx, *, size: float = 0.05, n_pitch: int = 1, angle: float = MAX_ANGLE,
                  increments: int = 30, kerf_size: float | None = None, ends: str = "mirror",
-                 job: str = "crease", stress: bool = False) -> CreaseTest:
+                 job: str = "crease", stress: bool = False, round_ends: bool = False) -> CreaseTest:
     """Fold the meshed crease to ``angle`` (rad, total) in ccx (``ccx.folder`` required; ``ccx.threads``,
     ``ccx.timeout``) and read its law. A run that stops early returns what converged (``completed =
     False`` and ccx's message); one with nothing converged raises :class:`~kiriskin.fe.runner.CalculixError`.
-    ``stress``: also write the stresses and read the surface von Mises stress at the ligament's middle and
+    ``round_ends``: round-ended slots (:func:`crease_model`). ``stress``: also write the stresses and read the surface von Mises stress at the ligament's middle and
     its peak over the strip (:func:`surface_stresses`)."""
     from kiriskin.fe.results import read_kept
     from kiriskin.fe.runner import CalculixError
 
     if ccx.folder is None:
         raise bad_value("ccx.folder", "a folder for the crease's deck and results", ccx.folder)
-    cm = crease_model(crease, size, n_pitch=n_pitch, kerf_size=kerf_size, ends=ends)
+    cm = crease_model(crease, size, n_pitch=n_pitch, kerf_size=kerf_size, ends=ends, round_ends=round_ends)
     text = deck(cm, angle, increments, stress=stress)
     t0 = time.perf_counter()
     failed: Exception | None = None
@@ -696,11 +739,12 @@ STRESS_INCREMENTS = 4
 YIELD_STRESS = 50.0
 
 
-def stress_runs(crease: Crease, ccx: Ccx, sizes=CONVERGENCE_SIZES) -> list[CreaseTest]:
+def stress_runs(crease: Crease, ccx: Ccx, sizes=CONVERGENCE_SIZES, *, round_ends: bool = False) -> list[CreaseTest]:
     """The crease folded to :data:`STRESS_ANGLE` with its stresses, at every element size of ``sizes``
-    (``ccx.folder``/``stress-<i>``)."""
-    return [virtual_test(crease, _sub(ccx, f"stress-{i}"), size=s, angle=STRESS_ANGLE, increments=STRESS_INCREMENTS,
-                         stress=True) for i, s in enumerate(sizes)]
+    (``ccx.folder``/``stress-<i>``, ``stress-round-<i>`` with round-ended slots)."""
+    tag = "stress-round" if round_ends else "stress"
+    return [virtual_test(crease, _sub(ccx, f"{tag}-{i}"), size=s, angle=STRESS_ANGLE, increments=STRESS_INCREMENTS,
+                         stress=True, round_ends=round_ends) for i, s in enumerate(sizes)]
 
 
 def yield_markdown(tests: list[CreaseTest], yield_stress: float = YIELD_STRESS) -> str:
@@ -718,4 +762,36 @@ def yield_markdown(tests: list[CreaseTest], yield_stress: float = YIELD_STRESS) 
     c = tests[0].crease.with_(dash=0.0)
     rows += ["", f"Uncut strip, closed form (cylindrical bending): σ_vM = {float(c.surface_mises(tests[0].angle[0])):.3g} "
              f"MPa at {a0}, yield ({yield_stress:g} MPa) at {np.degrees(c.yield_angle(yield_stress)):.3g}°."]
+    return "\n".join(rows) + "\n"
+
+
+#: Element sizes (mm) of the round-ended slots' runs.
+ROUND_SIZES = (0.1, 0.05, 0.025)
+
+
+def round_runs(crease: Crease, ccx: Ccx, sizes=ROUND_SIZES) -> list[tuple[CreaseTest | None, CreaseTest]]:
+    """Round-ended slots at every size of ``sizes``: ``(small-angle k run or None at the coarsest size,
+    stress run)`` pairs (``ccx.folder``/``round-<i>``, ``stress-round-<i>``)."""
+    stresses = stress_runs(crease, ccx, sizes, round_ends=True)
+    out = []
+    for i, (s, st) in enumerate(zip(sizes, stresses)):
+        k = None if i == 0 else virtual_test(crease, _sub(ccx, f"round-{i}"), size=s, angle=FIT_ANGLE, increments=2,
+                                             round_ends=True)
+        out.append((k, st))
+    return out
+
+
+def round_markdown(pairs, yield_stress: float = YIELD_STRESS) -> str:
+    """The round-ended slots: k (where run), the ligament's and the slot ends' first yield, by mesh."""
+    a0 = f"{np.degrees(pairs[0][1].angle[0]):.0f}°"
+    rows = [f"| element size (mm) | nodes | k (N/rad per mm) | k / (D/w) | σ_vM at the ligament's middle, {a0} (MPa) "
+            f"| yield there at φ | peak σ_vM (slot ends), {a0} (MPa) | peak yields at φ |",
+            "|---|---|---|---|---|---|---|---|"]
+    for k, st in pairs:
+        kk = "—" if k is None else f"{k.k:.4g}"
+        kr = "—" if k is None else f"{k.k / k.crease.k_plate:.4f}"
+        a_l = yield_angle(st.angle, st.ligament_stress, yield_stress)
+        a_p = yield_angle(st.angle, st.peak_stress, yield_stress)
+        rows.append(f"| {st.size:g} | {st.n_nodes} | {kk} | {kr} | {st.ligament_stress[0]:.3g} | {_f(np.degrees(a_l), 3)}° "
+                    f"| {st.peak_stress[0]:.3g} | {_f(np.degrees(a_p), 3)}° |")
     return "\n".join(rows) + "\n"
