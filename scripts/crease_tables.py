@@ -76,7 +76,7 @@ def comparison_markdown(k: float) -> str:
     return "\n".join(rows) + "\n"
 
 
-KEYS = ("law", "uncut", "convergence", "study", "ends", "yield")
+KEYS = ("law", "uncut", "convergence", "study", "ends", "yield", "round")
 
 
 def tables(folder: Path, which=KEYS) -> dict:
@@ -110,6 +110,10 @@ def tables(folder: Path, which=KEYS) -> dict:
                                                                             sizes=C.CONVERGENCE_SIZES[1:2])
         out["yield"] = C.yield_markdown(runs)
         out["_yield_runs"] = runs
+    if "round" in which:
+        pairs = C.round_runs(C.Crease(), Ccx(folder=folder))
+        out["round"] = C.round_markdown(pairs)
+        out["_round_runs"] = [t for pair in pairs for t in pair if t is not None]
     return out
 
 
@@ -169,7 +173,7 @@ def main(argv=None) -> int:
     print("run times (s, ccx wall):")
     runs = [blocks["_law"], blocks["_uncut"], *[t for pair in blocks["_convergence_runs"] for t in pair if t is not None],
             *[t for v in blocks["_study_runs"].values() for t in v],
-            *blocks["_ends_runs"], *blocks["_yield_runs"]]
+            *blocks["_ends_runs"], *blocks["_yield_runs"], *blocks["_round_runs"]]
     for t in runs:
         print(f"  size {t.size:g} pitches {t.n_pitch} ends {t.ends} nodes {t.n_nodes} "
               f"to {max(t.angle) * 57.29578:.0f} deg: "
