@@ -66,13 +66,14 @@ def comparison_markdown(k: float) -> str:
     rows.append(f"| this page: perforated crease, CalculiX (default) | {k:.4g} | {D / k:.3f} | 1 |")
     rows.append(f"| this page: uncut strip, D / w | {c.k_plate:.4g} | {c.width:.3f} | {c.k_plate / k:.3f} |")
     rows.append(f"| bar-and-hinge, MERLIN2 `fold_stiffness`, L_F = {FOLD_LENGTHS[1]:g} – {FOLD_LENGTHS[0]:g} mm "
-                f"(`length_scale` = {DEFAULT_LENGTH_SCALE:g}) | {kf[1]:.4g} – {kf[0]:.4g} | {D / kf[1]:.1f} – {D / kf[0]:.1f} "
-                f"| {kf[1] / k:.3f} – {kf[0] / k:.3f} |")
+                f"(`length_scale` = {DEFAULT_LENGTH_SCALE:g}) | {kf[1]:.4g} – {kf[0]:.4g} "
+                f"| {D / kf[1]:.1f} – {D / kf[0]:.1f} | {kf[1] / k:.3f} – {kf[0] / k:.3f} |")
     cf = Compliance().crease_factor
-    rows.append(f"| the same × the specimen's `crease_factor` {cf:g} (perforated folds) | {cf * kf[1]:.4g} – {cf * kf[0]:.4g} "
-                f"| {D / (cf * kf[1]):.1f} – {D / (cf * kf[0]):.1f} | {cf * kf[1] / k:.3f} – {cf * kf[0] / k:.3f} |")
-    rows.append(f"| shell backend's crease strip: E × {CREASE_MODULUS_RATIO:g}, w_c = {CREASE_WIDTH:g} mm | {shell:.4g} "
-                f"| {D / shell:.3f} | {shell / k:.3f} |")
+    lo, hi = cf * kf[1], cf * kf[0]
+    rows.append(f"| the same × the specimen's `crease_factor` {cf:g} (perforated folds) | {lo:.4g} – {hi:.4g} "
+                f"| {D / lo:.1f} – {D / hi:.1f} | {lo / k:.3f} – {hi / k:.3f} |")
+    rows.append(f"| shell backend's crease strip: E × {CREASE_MODULUS_RATIO:g}, w_c = {CREASE_WIDTH:g} mm "
+                f"| {shell:.4g} | {D / shell:.3f} | {shell / k:.3f} |")
     return "\n".join(rows) + "\n"
 
 
@@ -106,8 +107,8 @@ def tables(folder: Path, which=KEYS) -> dict:
         out["ends"] = C.ends_markdown(ends)
         out["_ends_runs"] = ends
     if "yield" in which:
-        runs = C.stress_runs(C.Crease(), Ccx(folder=folder)) + C.stress_runs(C.Crease(dash=0.0), Ccx(folder=folder / "uncut"),
-                                                                            sizes=C.CONVERGENCE_SIZES[1:2])
+        runs = C.stress_runs(C.Crease(), Ccx(folder=folder))
+        runs += C.stress_runs(C.Crease(dash=0.0), Ccx(folder=folder / "uncut"), sizes=C.CONVERGENCE_SIZES[1:2])
         out["yield"] = C.yield_markdown(runs)
         out["_yield_runs"] = runs
     if "round" in which:
@@ -171,7 +172,8 @@ def main(argv=None) -> int:
     for key in KEYS:
         print(blocks[key])
     print("run times (s, ccx wall):")
-    runs = [blocks["_law"], blocks["_uncut"], *[t for pair in blocks["_convergence_runs"] for t in pair if t is not None],
+    runs = [blocks["_law"], blocks["_uncut"],
+            *[t for pair in blocks["_convergence_runs"] for t in pair if t is not None],
             *[t for v in blocks["_study_runs"].values() for t in v],
             *blocks["_ends_runs"], *blocks["_yield_runs"], *blocks["_round_runs"]]
     for t in runs:

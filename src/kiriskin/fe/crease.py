@@ -485,8 +485,9 @@ def virtual_test(crease: Crease, ccx: Ccx, *, size: float = 0.05, n_pitch: int =
     """Fold the meshed crease to ``angle`` (rad, total) in ccx (``ccx.folder`` required; ``ccx.threads``,
     ``ccx.timeout``) and read its law. A run that stops early returns what converged (``completed =
     False`` and ccx's message); one with nothing converged raises :class:`~kiriskin.fe.runner.CalculixError`.
-    ``round_ends``: round-ended slots (:func:`crease_model`). ``stress``: also write the stresses and read the surface von Mises stress at the ligament's middle and
-    its peak over the strip (:func:`surface_stresses`)."""
+    ``round_ends``: round-ended slots (:func:`crease_model`). ``stress``: also write the stresses and read
+    the surface von Mises stress at the ligament's middle and its peak over the strip
+    (:func:`surface_stresses`)."""
     from kiriskin.fe.results import read_kept
     from kiriskin.fe.runner import CalculixError
 
@@ -756,11 +757,13 @@ def yield_markdown(tests: list[CreaseTest], yield_stress: float = YIELD_STRESS) 
     for t in tests:
         c = t.crease
         what = "uncut" if c.dash == 0 else f"dash {c.dash:g} / pitch {c.pitch:g}"
-        a_l, a_p = yield_angle(t.angle, t.ligament_stress, yield_stress), yield_angle(t.angle, t.peak_stress, yield_stress)
+        a_l = yield_angle(t.angle, t.ligament_stress, yield_stress)
+        a_p = yield_angle(t.angle, t.peak_stress, yield_stress)
         rows.append(f"| {what} | {t.size:g} | {t.ligament_stress[0]:.3g} | {_f(np.degrees(a_l), 3)}° "
                     f"| {t.peak_stress[0]:.3g} | {_f(np.degrees(a_p), 3)}° |")
     c = tests[0].crease.with_(dash=0.0)
-    rows += ["", f"Uncut strip, closed form (cylindrical bending): σ_vM = {float(c.surface_mises(tests[0].angle[0])):.3g} "
+    s0 = float(c.surface_mises(tests[0].angle[0]))
+    rows += ["", f"Uncut strip, closed form (cylindrical bending): σ_vM = {s0:.3g} "
              f"MPa at {a0}, yield ({yield_stress:g} MPa) at {np.degrees(c.yield_angle(yield_stress)):.3g}°."]
     return "\n".join(rows) + "\n"
 
@@ -792,6 +795,7 @@ def round_markdown(pairs, yield_stress: float = YIELD_STRESS) -> str:
         kr = "—" if k is None else f"{k.k / k.crease.k_plate:.4f}"
         a_l = yield_angle(st.angle, st.ligament_stress, yield_stress)
         a_p = yield_angle(st.angle, st.peak_stress, yield_stress)
-        rows.append(f"| {st.size:g} | {st.n_nodes} | {kk} | {kr} | {st.ligament_stress[0]:.3g} | {_f(np.degrees(a_l), 3)}° "
+        rows.append(f"| {st.size:g} | {st.n_nodes} | {kk} | {kr} | {st.ligament_stress[0]:.3g} "
+                    f"| {_f(np.degrees(a_l), 3)}° "
                     f"| {st.peak_stress[0]:.3g} | {_f(np.degrees(a_p), 3)}° |")
     return "\n".join(rows) + "\n"
