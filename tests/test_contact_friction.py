@@ -190,6 +190,34 @@ def test_kinetic_persistence_is_the_overdamped_limit_of_a_slow_drive():
     assert Tq[-1] == pytest.approx(after[-1], rel=MU_TOL)
 
 
+def test_an_increment_the_sliding_state_cannot_follow_is_tried_again_from_rest(monkeypatch):
+    """Under kinetic persistence the sliding state is tried first, with cuts but no dynamic crossing; an
+    increment it cannot follow is a snap, after which the contacts are at rest: the next attempt starts
+    with every node at rest and may cross dynamically (the demo's 5 x 4 AP drag stopped after a dynamic
+    crossing of the sliding state that never settled, and took 15 min, before this rule)."""
+    import kiriskin.sim.contact.driver as drv
+    from kiriskin.sim.problem import SolverError
+
+    real = drv._static_increment
+    calls = []
+
+    def first_sliding_fails(sy, cur, target, **kw):
+        calls.append((cur.state.sliding.copy(), kw["crossing"]))
+        if cur.state.sliding.any() and sum(c[0].any() for c in calls) == 1:
+            raise SolverError("stand-in: the sliding state cannot follow")
+        return real(sy, cur, target, **kw)
+
+    m, bcs = block()
+    steps = [Step(increments=2), Step(move=[(1, "x", 1.0)], increments=40)]
+    monkeypatch.setattr(drv, "_static_increment", first_sliding_fails)
+    h = run_steps(m, bcs, steps, contact=plane_contact(0.4, 0.3, kinetic_persists=True))
+    assert h.completed, h.message
+    failed = [i for i, c in enumerate(calls) if c[0].any()][0]
+    assert calls[failed][1] is None  # the sliding state: no dynamic crossing
+    retry_sliding, retry_crossing = calls[failed + 1]
+    assert not retry_sliding.any() and retry_crossing is not None  # then from rest, crossing allowed
+
+
 def test_equal_coefficients_give_no_slip_events():
     m, bcs = block()
     h = run_steps(m, bcs, [Step(increments=2), Step(move=[(1, "x", 1.0)], increments=50)],

@@ -35,7 +35,8 @@ in the paper; the defaults below are estimates with their reasoning, and every o
 * **Stick** regularisation ``TANGENTIAL_RATIO = 10``: the tangential penalty over the normal one.
 * **Sliding between increments** ``kinetic_persists = True``: a point that slipped in a quasi-static
   increment is still sliding at the next one of its stroke (kinetic friction tests it); one that
-  sticks comes to rest, and each stroke starts at rest. This is the quasi-static limit of a
+  sticks comes to rest, and each stroke starts at rest, as does every point after a snap (an
+  increment the sliding state cannot follow is tried again from rest: an inertial slip ends at rest). This is the quasi-static limit of a
   continuous drive: a contact driven through a compliance at a vanishing speed, with no inertia,
   breaks loose at ``µs N`` once and then slides on at ``µk N`` (its velocity never returns to zero,
   so static friction never re-applies); stick–slip then comes from the skin's snaps and from the

@@ -765,22 +765,24 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
                         _record(sy, hist, c, si, k + 1, c.ev_its, c.ev_res, False)
 
                     # "retry": full Newton steps, then damped ones (RETRY_MODES); otherwise the one mode.
-                    # With kinetic persistence, an increment that fails every mode is tried once more
-                    # from rest (every node tested with static friction: the sliding that could not be
-                    # continued has stopped)
+                    # With kinetic persistence the sliding state is tried first with full steps and cuts
+                    # only; an increment it cannot follow is a snap, after which the contacts are at rest
+                    # (an inertial slip ends when its overshoot stops), so every further attempt starts
+                    # from rest (static friction tests every node) and may cross dynamically
                     modes = RETRY_MODES if sy.damp_mode == "retry" else (sy.damp_cycles,)
                     persists = sy.setup is not None and sy.setup.contact.kinetic_persists
-                    attempts = [(damp, False, 1) for damp in modes] + ([(modes[-1], True, 1)] if persists else [])
+                    attempts = ([(modes[0], False, 1, None)] + [(damp, True, 1, crossing) for damp in modes]
+                                if persists else [(damp, False, 1, crossing) for damp in modes])
                     if sy.damp_mode == "retry":  # the last resort: twice the iterations
-                        attempts.append((modes[-1], persists, LAST_ATTEMPT_ITER_FACTOR))
-                    for attempt, (damp, from_rest, factor) in enumerate(attempts):
+                        attempts.append((modes[-1], persists, LAST_ATTEMPT_ITER_FACTOR, crossing))
+                    for attempt, (damp, from_rest, factor, cross) in enumerate(attempts):
                         sy.damp_cycles = damp
                         if from_rest:
                             cur.state = _at_rest(cur.state)
                         saved, n_saved = replace(cur), hist.n
                         try:
                             cur, dyn = _static_increment(sy, cur, target, tol=tol, max_iter=factor * max_iter,
-                                                         max_cuts=max_cuts, crossing=crossing, get_mass=get_mass,
+                                                         max_cuts=max_cuts, crossing=cross, get_mass=get_mass,
                                                          before_jump=before_jump, predictor=s.predictor)
                             break
                         except SolverError as exc:

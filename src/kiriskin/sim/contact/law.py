@@ -89,7 +89,8 @@ class Contact:
     area: float | np.ndarray | None = None
     #: ``True``: a node that slipped in a quasi-static increment is still sliding at the next one of the
     #: same step (kinetic friction tests it; a node that sticks comes to rest; every step starts at rest,
-    #: as a stroke's reversal passes through zero velocity), for a body sliding continuously along the
+    #: as a stroke's reversal passes through zero velocity, and so does an increment the sliding state
+    #: cannot follow, a snap: the driver), for a body sliding continuously along the
     #: surface (the friction drag); ``False``: every quasi-static increment starts at rest (static friction
     #: tests every node), so a spring-dragged block slips, stops and reloads: a saw-tooth
     kinetic_persists: bool = False
