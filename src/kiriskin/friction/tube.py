@@ -484,13 +484,16 @@ def energy_ledger(h, rows: np.ndarray, model, contact) -> EnergyLedger:
     work = np.r_[0.0, np.cumsum(0.5 * np.einsum("ki,ki->k", f[1:] + f[:-1], np.diff(o, axis=0)))]
     foam_e = np.empty(len(rows))
     for k, i in enumerate(rows):
-        x = model.nodes + np.asarray(h.z[i][: 3 * n]).reshape(n, 3)
-        g, G, _ = contact.surface.gap(cs.points(x), h.surface_offset[i], hessian=False)
-        foam_e[k] = float(np.sum(contact.foundation.energy(cs.area, -g)))
+        # only the points the foam pushes hold energy (a point clear of it has no compression and no
+        # stick force), so the surface is evaluated at those alone
         fc = np.asarray(h.node_force[i], float)
+        on = np.flatnonzero(np.any(fc != 0.0, axis=1))
+        x = model.nodes + np.asarray(h.z[i][: 3 * n]).reshape(n, 3)
+        g, G, _ = contact.surface.gap(cs.points(x)[on], h.surface_offset[i], hessian=False)
+        foam_e[k] = float(np.sum(contact.foundation.energy(cs.area[on], -g)))
         nu = G / np.linalg.norm(G, axis=1, keepdims=True)
-        t = fc - np.sum(fc * nu, axis=1, keepdims=True) * nu
-        foam_e[k] += float(np.sum(np.sum(t * t, axis=1) / (2.0 * cs.kt)))
+        t = fc[on] - np.sum(fc[on] * nu, axis=1, keepdims=True) * nu
+        foam_e[k] += float(np.sum(np.sum(t * t, axis=1) / (2.0 * cs.kt[on])))
     stored = np.asarray(h.energy, float)[rows] + foam_e
     friction = np.asarray(h.dissipation, float)[rows]
     return EnergyLedger(work, stored, friction - friction[0], np.asarray(h.kinetic, float)[rows])
