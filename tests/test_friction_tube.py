@@ -368,3 +368,17 @@ def test_the_drag_figure_says_what_its_colours_are_and_clips_no_title(runs):
     labels = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
     assert {f"tip of type {k}" for k in (1, 2, 3, 4)} <= set(labels)
     plt.close(fig)
+    # a drag that stopped says so in its title (the demo's figure once showed a drag stopped a third of
+    # the way down as if it were whole)
+    from dataclasses import replace
+
+    stopped = replace(runs["AP"], message="stopped in step 2, after 71 increments: dynamic crossing did not "
+                                          "settle in 200.0 periods")
+    fig = prediction_figure(stopped)
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    title = fig.axes[0].title
+    assert "stopped in step 2" in title.get_text()
+    t = title.get_window_extent(r)
+    assert fig.bbox.x0 - 1 <= t.x0 and t.x1 <= fig.bbox.x1 + 1 and t.y1 <= fig.bbox.y1 + 1
+    plt.close(fig)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import textwrap
+
 from pathlib import Path
 
 import numpy as np
@@ -45,8 +47,10 @@ def prediction_figure(pred: TubePrediction):
     ax.set_xlabel("tube travel relative to the foam (mm)")
     ax.set_ylabel("force on the rod (N)")
     name = pred.design.name or pred.design.label()
+    stopped = "" if not pred.message else "\n" + textwrap.shorten(pred.message, 110)
     ax.set_title(f"{name}: predicted drag test (foam {pred.gap_mm:.1f} mm from the axis, opened "
-                 f"{pred.open_mm:.1f} mm, µs {pred.setup.mu:g}, µk {pred.setup.mu_k:g})", fontsize=9)
+                 f"{pred.open_mm:.1f} mm, µs {pred.setup.mu:g}, µk {pred.setup.mu_k:g}){stopped}", fontsize=9,
+                 color="#b00020" if stopped else "black")
     ax.legend(fontsize=8)
     axb = fig.add_subplot(gs[0, 3])
     kinds = ["panels", "1", "2", "3", "4"]

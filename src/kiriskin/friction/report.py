@@ -16,6 +16,8 @@ Writes into ``out/friction/``:
 
 from __future__ import annotations
 
+import textwrap
+
 import json
 import logging
 from pathlib import Path
@@ -204,7 +206,9 @@ def predicted_figure(out: Path, preds: dict, strip_rows: list[dict]) -> list[Pat
             sel = pred.direction == dsgn
             ax.plot(pred.displacement_mm[sel], pred.force_N[sel], ".-", ms=2, lw=0.8, color=col, label=lab)
         ax.axhline(0, color="k", lw=0.5)
-        ax.set_title(f"{name}: predicted, |down|/|up| = {s['anisotropy']:.3g}", fontsize=9)
+        stopped = "" if not pred.message else "\n" + textwrap.shorten(pred.message, 70)
+        ax.set_title(f"{name}: predicted, |down|/|up| = {s['anisotropy']:.3g}{stopped}", fontsize=9,
+                     color="#b00020" if stopped else "black")
         ax.set_xlabel("tube travel (mm)")
         ax.set_ylabel("force on the rod (N)")
         ax.legend(fontsize=7)
