@@ -96,7 +96,8 @@ def _classes_in_order(doc) -> None:
     sorting them makes the section the same in every process. Their order means nothing to a
     DXF reader: entities name their class.
     """
-    doc.commit_pending_changes()
+    if hasattr(doc, "commit_pending_changes"):  # ezdxf >= 1.2 commits pending changes before saving
+        doc.commit_pending_changes()
     doc.classes.add_required_classes(doc.dxfversion)
     doc.classes.classes = dict(sorted(doc.classes.classes.items()))
 
