@@ -24,11 +24,11 @@ LAW_INCREMENTS = 30
 
 def law_run(folder: Path, uncut: bool = False):
     """The default crease (or the uncut strip) folded to 150° (30 increments, 0.05 mm mesh)."""
-    from kiriskin.fe.crease import Crease, virtual_test
+    from kiriskin.fe.crease import Crease, CreaseMesh, virtual_test
     from kiriskin.fe.runner import Ccx
 
     c, name = (Crease(dash=0.0), "law-uncut") if uncut else (Crease(), "law-default")
-    return virtual_test(c, Ccx(folder=folder / name), size=LAW_SIZE, increments=LAW_INCREMENTS)
+    return virtual_test(c, Ccx(folder=folder / name), mesh=CreaseMesh(size=LAW_SIZE), increments=LAW_INCREMENTS)
 
 
 def ends_runs(folder: Path):

@@ -166,7 +166,7 @@ def test_uncut_strip_is_the_exact_cylindrical_bend_to_150_degrees(ccx, tmp_path)
     """The independent route: an uncut strip between rigid panels under pure moment bends to constant
     curvature, m = D φ / w exactly at any angle. Both the reactions' moment and the energy's derivative."""
     c = C.Crease(dash=0.0)
-    r = C.virtual_test(c, Ccx(folder=tmp_path), size=0.1, increments=15)
+    r = C.virtual_test(c, Ccx(folder=tmp_path), mesh=C.CreaseMesh(size=0.1), increments=15)
     assert r.completed, r.message
     assert r.max_angle == pytest.approx(math.radians(150))
     ratio = r.moment / (c.k_plate * r.angle)
@@ -193,7 +193,8 @@ def test_uncut_strip_surface_stress_is_the_closed_form(ccx, tmp_path):
     (small strain: +1.5 % at 10°, 0.05 mm mesh; at 0.1 mm and 40° it is +3 %, the mesh's and the finite
     strain's share)."""
     c = C.Crease(dash=0.0)
-    r = C.virtual_test(c, Ccx(folder=tmp_path), size=0.05, angle=math.radians(20), increments=2, stress=True)
+    r = C.virtual_test(c, Ccx(folder=tmp_path), mesh=C.CreaseMesh(size=0.05), angle=math.radians(20), increments=2,
+                         stress=True)
     np.testing.assert_allclose(r.ligament_stress, c.surface_mises(r.angle), rtol=CYLINDRICAL_TOL)
     assert np.all(r.peak_stress >= r.ligament_stress)
 

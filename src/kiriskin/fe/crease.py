@@ -479,21 +479,33 @@ def validity_angle(angle, moment, k: float, tol: float = VALIDITY_TOL) -> float:
 MAX_ANGLE = math.radians(150.0)
 
 
-def virtual_test(crease: Crease, ccx: Ccx, *, size: float = 0.05, n_pitch: int = 1, angle: float = MAX_ANGLE,
-                 increments: int = 30, kerf_size: float | None = None, ends: str = "mirror",
-                 job: str = "crease", stress: bool = False, round_ends: bool = False) -> CreaseTest:
-    """Fold the meshed crease to ``angle`` (rad, total) in ccx (``ccx.folder`` required; ``ccx.threads``,
-    ``ccx.timeout``) and read its law. A run that stops early returns what converged (``completed =
-    False`` and ccx's message); one with nothing converged raises :class:`~kiriskin.fe.runner.CalculixError`.
-    ``round_ends``: round-ended slots (:func:`crease_model`). ``stress``: also write the stresses and read
-    the surface von Mises stress at the ligament's middle and its peak over the strip
-    (:func:`surface_stresses`)."""
+@dataclass(frozen=True)
+class CreaseMesh:
+    """How :func:`virtual_test` meshes the crease (:func:`crease_model`'s options): element ``size`` (mm),
+    ``n_pitch`` pitches, ``kerf_size`` in the band of the dashes (``None``: ``size / 2``), the ``ends``
+    (``"mirror"`` or ``"periodic"``) and ``round_ends`` (round-ended slots)."""
+
+    size: float = 0.05
+    n_pitch: int = 1
+    kerf_size: float | None = None
+    ends: str = "mirror"
+    round_ends: bool = False
+
+
+def virtual_test(crease: Crease, ccx: Ccx, *, mesh: CreaseMesh = CreaseMesh(), angle: float = MAX_ANGLE,
+                 increments: int = 30, job: str = "crease", stress: bool = False) -> CreaseTest:
+    """Fold the crease, meshed as ``mesh`` says (:class:`CreaseMesh`), to ``angle`` (rad, total) in ccx
+    (``ccx.folder`` required; ``ccx.threads``, ``ccx.timeout``) and read its law. A run that stops early
+    returns what converged (``completed = False`` and ccx's message); one with nothing converged raises
+    :class:`~kiriskin.fe.runner.CalculixError`. ``stress``: also write the stresses and read the surface
+    von Mises stress at the ligament's middle and its peak over the strip (:func:`surface_stresses`)."""
     from kiriskin.fe.results import read_kept
     from kiriskin.fe.runner import CalculixError
 
     if ccx.folder is None:
         raise bad_value("ccx.folder", "a folder for the crease's deck and results", ccx.folder)
-    cm = crease_model(crease, size, n_pitch=n_pitch, kerf_size=kerf_size, ends=ends, round_ends=round_ends)
+    cm = crease_model(crease, mesh.size, n_pitch=mesh.n_pitch, kerf_size=mesh.kerf_size, ends=mesh.ends,
+                      round_ends=mesh.round_ends)
     text = deck(cm, angle, increments, stress=stress)
     t0 = time.perf_counter()
     failed: Exception | None = None
@@ -616,8 +628,8 @@ def small_angle(crease: Crease, ccx: Ccx, *, size: float, job: str, n_pitch: int
                 ends: str = "mirror") -> CreaseTest:
     """The linear stiffness's run: folded to :data:`FIT_ANGLE` in 2 increments (the same two fit points,
     5° and 10°, as the default 30-increment run to 150°)."""
-    return virtual_test(crease, _sub(ccx, job), size=size, n_pitch=n_pitch, angle=FIT_ANGLE, increments=2,
-                        ends=ends, job="crease")
+    return virtual_test(crease, _sub(ccx, job), mesh=CreaseMesh(size=size, n_pitch=n_pitch, ends=ends),
+                        angle=FIT_ANGLE, increments=2, job="crease")
 
 
 def convergence(crease: Crease, ccx: Ccx, sizes=CONVERGENCE_SIZES, *, uncut: bool = True) -> list:
@@ -744,8 +756,8 @@ def stress_runs(crease: Crease, ccx: Ccx, sizes=CONVERGENCE_SIZES, *, round_ends
     """The crease folded to :data:`STRESS_ANGLE` with its stresses, at every element size of ``sizes``
     (``ccx.folder``/``stress-<i>``, ``stress-round-<i>`` with round-ended slots)."""
     tag = "stress-round" if round_ends else "stress"
-    return [virtual_test(crease, _sub(ccx, f"{tag}-{i}"), size=s, angle=STRESS_ANGLE, increments=STRESS_INCREMENTS,
-                         stress=True, round_ends=round_ends) for i, s in enumerate(sizes)]
+    return [virtual_test(crease, _sub(ccx, f"{tag}-{i}"), mesh=CreaseMesh(size=s, round_ends=round_ends),
+                         angle=STRESS_ANGLE, increments=STRESS_INCREMENTS, stress=True) for i, s in enumerate(sizes)]
 
 
 def yield_markdown(tests: list[CreaseTest], yield_stress: float = YIELD_STRESS) -> str:
@@ -778,8 +790,8 @@ def round_runs(crease: Crease, ccx: Ccx, sizes=ROUND_SIZES) -> list[tuple[Crease
     stresses = stress_runs(crease, ccx, sizes, round_ends=True)
     out = []
     for i, (s, st) in enumerate(zip(sizes, stresses)):
-        k = None if i == 0 else virtual_test(crease, _sub(ccx, f"round-{i}"), size=s, angle=FIT_ANGLE, increments=2,
-                                             round_ends=True)
+        k = None if i == 0 else virtual_test(crease, _sub(ccx, f"round-{i}"), mesh=CreaseMesh(size=s, round_ends=True),
+                                             angle=FIT_ANGLE, increments=2)
         out.append((k, st))
     return out
 
