@@ -289,12 +289,18 @@ def tip_owner(n_nodes: int, tips: np.ndarray, tip_type: np.ndarray) -> np.ndarra
     return own
 
 
-def foam_normal(cs, model, z, offset, surface) -> np.ndarray:
+def foam_normal(cs, model, z, offset, surface, pressed=None) -> np.ndarray:
     """Per contact point of the resolved contact ``cs`` (a node, or a facet point): the foam's normal
     force ``A σ(δ/t)`` (N) at the displacement ``z`` of ``model`` with the foam ``surface`` at ``offset``
-    (0 where a point is clear of it)."""
+    (0 where a point is clear of it). ``pressed``: the points that may press (e.g. those with a recorded
+    contact force), the others taken as clear of the foam without evaluating the surface."""
     x = cs.points(model.nodes + np.asarray(z[: 3 * model.n_nodes]).reshape(-1, 3))
-    return cs.contact.foundation.force(cs.area, -surface.gap(x, offset, derivatives=False)[0])
+    if pressed is None:
+        return cs.contact.foundation.force(cs.area, -surface.gap(x, offset, derivatives=False)[0])
+    out = np.zeros(cs.n)
+    out[pressed] = cs.contact.foundation.force(cs.area[pressed], -surface.gap(x[pressed], offset,
+                                                                              derivatives=False)[0])
+    return out
 
 
 def point_owner(cs, own: np.ndarray, model) -> np.ndarray:
@@ -397,7 +403,9 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
         rows = sel[(direction == dsgn)]
         if not len(rows):
             continue
-        fn = sum(foam_normal(cs, model, h.z[i], h.surface_offset[i], contact_start.surface)
+        # the points with a recorded contact force are the ones that press (the others are clear)
+        fn = sum(foam_normal(cs, model, h.z[i], h.surface_offset[i], contact_start.surface,
+                             pressed=np.flatnonzero(np.any(np.asarray(h.node_force[i]) != 0.0, axis=1)))
                  for i in rows[len(rows) // 2:])
         share[label] = owner_shares(own, fn).tolist()
     events = {"up": [], "down": []}
