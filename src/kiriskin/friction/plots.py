@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import textwrap
-
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,12 @@ def plot_prediction(pred: TubePrediction, path: str | Path, *, dpi: int = 130) -
     save_figure(fig, path, dpi=dpi, format=None if path.suffix else "png")
     plt.close(fig)
     return path
+
+
+def stopped_note(pred: TubePrediction, width: int) -> str:
+    """A title's second line for a drag that did not run whole (its message, shortened to ``width``
+    characters), or ``""``; titles carrying it are drawn in red."""
+    return "" if not pred.message else "\n" + textwrap.shorten(pred.message, width)
 
 
 def prediction_figure(pred: TubePrediction):
@@ -47,7 +52,7 @@ def prediction_figure(pred: TubePrediction):
     ax.set_xlabel("tube travel relative to the foam (mm)")
     ax.set_ylabel("force on the rod (N)")
     name = pred.design.name or pred.design.label()
-    stopped = "" if not pred.message else "\n" + textwrap.shorten(pred.message, 110)
+    stopped = stopped_note(pred, 110)
     ax.set_title(f"{name}: predicted drag test (foam {pred.gap_mm:.1f} mm from the axis, opened "
                  f"{pred.open_mm:.1f} mm, µs {pred.setup.mu:g}, µk {pred.setup.mu_k:g}){stopped}", fontsize=9,
                  color="#b00020" if stopped else "black")

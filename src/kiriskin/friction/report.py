@@ -16,8 +16,6 @@ Writes into ``out/friction/``:
 
 from __future__ import annotations
 
-import textwrap
-
 import json
 import logging
 from pathlib import Path
@@ -199,6 +197,7 @@ def predicted_figure(out: Path, preds: dict, strip_rows: list[dict]) -> list[Pat
     import matplotlib.pyplot as plt
 
     from kiriskin.figures import save_figure
+    from kiriskin.friction.plots import stopped_note
 
     fig, axes = plt.subplots(1, len(preds), figsize=(5.2 * len(preds), 3.4), squeeze=False)
     for ax, (name, (pred, s)) in zip(axes[0], preds.items()):
@@ -206,7 +205,7 @@ def predicted_figure(out: Path, preds: dict, strip_rows: list[dict]) -> list[Pat
             sel = pred.direction == dsgn
             ax.plot(pred.displacement_mm[sel], pred.force_N[sel], ".-", ms=2, lw=0.8, color=col, label=lab)
         ax.axhline(0, color="k", lw=0.5)
-        stopped = "" if not pred.message else "\n" + textwrap.shorten(pred.message, 70)
+        stopped = stopped_note(pred, 70)
         ax.set_title(f"{name}: predicted, |down|/|up| = {s['anisotropy']:.3g}{stopped}", fontsize=9,
                      color="#b00020" if stopped else "black")
         ax.set_xlabel("tube travel (mm)")

@@ -303,6 +303,13 @@ def foam_normal(cs, model, z, offset, surface, pressed=None) -> np.ndarray:
     return out
 
 
+def pressed_points(h, i: int) -> np.ndarray:
+    """The contact points the foam pushes at record ``i`` of the drag's history ``h``: those with a
+    recorded contact force (a point clear of the foam has none, and neither compression nor stick
+    force), so that what is read of the foam after the run evaluates the surface at those alone."""
+    return np.flatnonzero(np.any(np.asarray(h.node_force[i]) != 0.0, axis=1))
+
+
 def point_owner(cs, own: np.ndarray, model) -> np.ndarray:
     """Per contact point of ``cs``: the hinge type (1–4) of the pop-up it belongs to — a tip node
     (``own``, :func:`tip_owner`), or a facet point on a pop-up's flap (a facet with a tip) — or 0."""
@@ -403,10 +410,8 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
         rows = sel[(direction == dsgn)]
         if not len(rows):
             continue
-        # the points with a recorded contact force are the ones that press (the others are clear)
         fn = sum(foam_normal(cs, model, h.z[i], h.surface_offset[i], contact_start.surface,
-                             pressed=np.flatnonzero(np.any(np.asarray(h.node_force[i]) != 0.0, axis=1)))
-                 for i in rows[len(rows) // 2:])
+                             pressed=pressed_points(h, i)) for i in rows[len(rows) // 2:])
         share[label] = owner_shares(own, fn).tolist()
     events = {"up": [], "down": []}
     for (t, drop, nodes_) in h.slip_events:
@@ -492,10 +497,8 @@ def energy_ledger(h, rows: np.ndarray, model, contact) -> EnergyLedger:
     work = np.r_[0.0, np.cumsum(0.5 * np.einsum("ki,ki->k", f[1:] + f[:-1], np.diff(o, axis=0)))]
     foam_e = np.empty(len(rows))
     for k, i in enumerate(rows):
-        # only the points the foam pushes hold energy (a point clear of it has no compression and no
-        # stick force), so the surface is evaluated at those alone
         fc = np.asarray(h.node_force[i], float)
-        on = np.flatnonzero(np.any(fc != 0.0, axis=1))
+        on = pressed_points(h, i)  # the others hold no energy
         x = model.nodes + np.asarray(h.z[i][: 3 * n]).reshape(n, 3)
         g, G, _ = contact.surface.gap(cs.points(x)[on], h.surface_offset[i], hessian=False)
         foam_e[k] = float(np.sum(contact.foundation.energy(cs.area[on], -g)))
