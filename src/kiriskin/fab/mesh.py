@@ -543,11 +543,44 @@ def is_watertight(mesh: Mesh) -> bool:
 
 def closed_pieces(mesh: Mesh) -> int:
     """Number of pieces that are each closed and outward-oriented (a thick mesh: all of them)."""
-    n = 0
-    for k in np.unique(mesh.piece):
-        sub = Mesh(mesh.points, mesh.triangles[mesh.piece == k], mesh.kind[:0], mesh.hinge_type[:0], mesh.piece[:0])
-        n += bool(is_watertight(sub) and volume(sub) > 0)
-    return n
+    if not len(mesh.triangles):
+        return 0
+    _, group = np.unique(mesh.piece, return_inverse=True)
+    group = group.ravel()
+    return int(np.sum(_closed_groups(mesh.points, mesh.triangles, group, int(group.max()) + 1)))
+
+
+def _edge_uses(directed: np.ndarray, group: np.ndarray | None = None):
+    """For the directed edges (m, 2) of a triangle list (its three edges per triangle, stacked), each
+    edge counted within its ``group`` (per directed edge; ``None``: one group): ``inv`` (m,) the edge
+    each belongs to, ``cnt`` the triangles of each edge, and ``reversed_ok`` per edge — True unless it
+    is in exactly two triangles that use it in the same direction (an edge's two uses are adjacent once
+    sorted by edge)."""
+    und = np.sort(directed, axis=1)
+    key = und if group is None else np.column_stack([group, und])
+    _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    two = np.flatnonzero(cnt[inv] == 2)
+    two = two[np.argsort(inv[two], kind="stable")]
+    ok = np.ones(len(cnt), bool)
+    ok[inv[two[0::2]]] = np.all(directed[two[0::2]] == directed[two[1::2]][:, ::-1], axis=1)
+    return inv, cnt, ok
+
+
+def _closed_groups(points: np.ndarray, triangles: np.ndarray, group: np.ndarray, n_groups: int) -> np.ndarray:
+    """Per group of triangles (``group`` per triangle, in ``[0, n_groups)``): closed and outward-oriented —
+    every edge of the group in exactly two of its triangles, used once in each direction, and a
+    positive enclosed volume."""
+    T = np.asarray(triangles)
+    directed = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
+    g = np.tile(group, 3)
+    inv, cnt, ok = _edge_uses(directed, g)
+    bad = np.zeros(n_groups, bool)
+    np.logical_or.at(bad, g, (cnt[inv] != 2) | ~ok[inv])
+    v = np.asarray(points, float)[T]
+    vol = np.zeros(n_groups)
+    np.add.at(vol, group, np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])) / 6.0)
+    return ~bad & (vol > 0)
 
 
 def volume(mesh: Mesh) -> float:
@@ -605,28 +638,13 @@ def reader_view(mesh: Mesh) -> ReaderView:
     np.minimum.at(first, label.ravel(), np.arange(len(stored)))
     P = stored[first]
     directed = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
-    face_of = np.tile(np.arange(len(T)), 3)
-    _, inv, cnt = np.unique(np.sort(directed, axis=1), axis=0, return_inverse=True, return_counts=True)
-    inv = inv.ravel()
-    use = cnt[inv]
-    # the edges in exactly two triangles: reversed in the second (an edge's two uses are adjacent once sorted)
-    two = np.flatnonzero(use == 2)
-    two = two[np.argsort(inv[two], kind="stable")]
-    a, b = directed[two[0::2]], directed[two[1::2]]
-    reversed_ok = np.all(a == b[:, ::-1], axis=1)
-    edge_ok = np.ones(len(cnt), bool)
-    edge_ok[inv[two[0::2]]] = reversed_ok
+    _, cnt, reversed_ok = _edge_uses(directed)
     graph = coo_matrix((np.ones(len(directed)), (directed[:, 0], directed[:, 1])), shape=(n, n))
     bodies, vbody = connected_components(graph, directed=False)
-    fbody = vbody[T[:, 0]]
     # a body is closed when its every edge is in two triangles, reversed, and it encloses a positive volume
-    bad = np.zeros(bodies, bool)
-    np.logical_or.at(bad, fbody[face_of], (use != 2) | ~edge_ok[inv])
-    v = P[T]
-    vol = np.zeros(bodies)
-    np.add.at(vol, fbody, np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])) / 6.0)
+    closed = _closed_groups(P, T, vbody[T[:, 0]], bodies)
     return ReaderView(points=int(n), triangles=int(len(T)), bodies=int(bodies),
-                      closed_bodies=int(np.sum(~bad & (vol > 0))), watertight=bool(np.all(cnt == 2)),
+                      closed_bodies=int(np.sum(closed)), watertight=bool(np.all(cnt == 2)),
                       winding_consistent=bool(np.all(reversed_ok)), boundary_edges=int(np.sum(cnt == 1)),
                       nonmanifold_edges=int(np.sum(cnt > 2)))
 
