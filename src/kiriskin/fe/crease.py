@@ -54,6 +54,7 @@ import numpy as np
 from kiriskin.errors import bad_value, is_positive_number
 from kiriskin.fe import deck as D
 from kiriskin.fe.runner import Ccx, run
+from kiriskin.specimen.material import PETG_YIELD
 
 #: Default kerf (mm): the cut width of a CO2 laser in thin PETG/PET film, 0.1 mm (a focused CO2
 #: beam's spot is 0.1–0.2 mm; docs/fabrication.md's example compensates 0.15 mm). A parameter.
@@ -72,6 +73,8 @@ PANEL_STIFFENING = (0.55 / 0.05) ** 3
 VALIDITY_TOL = 0.05
 #: Fold angles (rad) of the linear fit: the increments up to this angle.
 FIT_ANGLE = math.radians(10.0)
+#: PETG's yield stress (MPa): the specimen layer's (:data:`kiriskin.specimen.material.PETG_YIELD`).
+YIELD_STRESS = PETG_YIELD
 
 
 def _finite(v) -> bool:
@@ -167,7 +170,7 @@ class Crease:
         s_yy = self.E * self.t * (np.asarray(angle, float) / self.width) / (2.0 * (1.0 - self.nu ** 2))
         return s_yy * math.sqrt(1.0 - self.nu + self.nu ** 2)
 
-    def yield_angle(self, yield_stress: float = 50.0) -> float:
+    def yield_angle(self, yield_stress: float = YIELD_STRESS) -> float:
         """Fold angle (rad) at which the uncut strip's surface reaches ``yield_stress`` (MPa, PETG's 50) in
         von Mises (:meth:`surface_mises`). The perforated crease's ligaments get there earlier
         (:attr:`CreaseTest.ligament_stress`)."""
@@ -566,7 +569,7 @@ def surface_stresses(cm: CreaseModel, frd_path, times) -> tuple[np.ndarray, np.n
     return np.array(lig), np.array(peak)
 
 
-def yield_angle(angle, stress, yield_stress: float = 50.0) -> float:
+def yield_angle(angle, stress, yield_stress: float = YIELD_STRESS) -> float:
     """The fold angle where ``stress`` (MPa, rising from 0 at 0) first reaches ``yield_stress``, interpolated
     linearly (from the origin before the first increment); ``nan`` if it never does."""
     a = np.concatenate([[0.0], np.asarray(angle, float)])
@@ -746,10 +749,9 @@ def ends_markdown(tests: list[CreaseTest]) -> str:
     return "\n".join(rows) + "\n"
 
 
-#: The stress runs: fold and increments (15° steps), PETG's yield stress (MPa).
+#: The stress runs: fold and increments (15° steps).
 STRESS_ANGLE = math.radians(60.0)
 STRESS_INCREMENTS = 4
-YIELD_STRESS = 50.0
 
 
 def stress_runs(crease: Crease, ccx: Ccx, sizes=CONVERGENCE_SIZES, *, round_ends: bool = False) -> list[CreaseTest]:
