@@ -45,12 +45,13 @@ def _specimen(design_or_specimen, layout):
 
 
 def compare_cell(specimen, *, eps_end: float | None = None, n_increments: int = 20,
-                 ridge_ratio: float | None = None, shell=None, ccx=None) -> CellComparison:
+                 ridge_ratio: float | None = None, shell=None, ccx=None, model=None) -> CellComparison:
     """Two runs and one table: the shell cell (:func:`kiriskin.fe.run`) of ``specimen`` (a
     :class:`~kiriskin.specimen.Specimen` of a cell, or a design: its PETG cell) stretched to ``eps_end``
     (default the closed form at 0.95 θ*), then the bar-and-hinge cell (:func:`kiriskin.sim.run`, its
     ``ridge_ratio``) to the εx the shell reached (or ``eps_end``); ``shell``, ``ccx``: the shell
-    backend's options (:class:`~kiriskin.fe.Shell`, :class:`~kiriskin.fe.Ccx`)."""
+    backend's options (:class:`~kiriskin.fe.Shell`, :class:`~kiriskin.fe.Ccx`); ``model``: the
+    bar-and-hinge model (:class:`~kiriskin.sim.calibration.BarHinge`; ``None``: the specimen's)."""
     from kiriskin import fe, sim
     from kiriskin.sim.analysis import closed_form
     from kiriskin.specimen import Cell, Stretch
@@ -61,7 +62,7 @@ def compare_cell(specimen, *, eps_end: float | None = None, n_increments: int = 
     shell = fe.run(spec, Stretch(eps_end=eps_end), **options)
     reach = float(shell.obs.eps_x[-1])  # compare up to where the shell model got
     bar = sim.run(spec, Stretch(eps_end=reach if eps_end is None else eps_end),
-                  model=sim.preset_for(spec).overridden(ridge_ratio=ridge_ratio).model,
+                  model=sim.preset_for(spec, model).overridden(ridge_ratio=ridge_ratio).model,
                   stepping=sim.Stepping(increments=n_increments))
     lo = max(float(np.min(shell.obs.eps_x)), float(np.min(bar.obs.eps_x)))
     hi = min(reach, float(np.max(bar.obs.eps_x)))
@@ -141,12 +142,12 @@ class TubeComparison:
 
 
 def compare_tube(specimen, *, displacement: float = 20.0, n_increments: int = 20, ridge_ratio: float | None = None,
-                 shell=None, ccx=None) -> TubeComparison:
+                 shell=None, ccx=None, model=None) -> TubeComparison:
     """Two runs and one table: the shell tube (:func:`kiriskin.fe.run`) of ``specimen`` (a
     :class:`~kiriskin.specimen.Specimen` of a tube with hinged ends, or a design: its 5 × 4 PETG tube)
     pulled by ``displacement`` mm, then the bar-and-hinge tube (:func:`kiriskin.sim.run`, its
     ``ridge_ratio``) to the cap displacement the shell model reached; ``shell``, ``ccx``: the shell
-    backend's options."""
+    backend's options; ``model``: the bar-and-hinge model (``None``: the specimen's)."""
     from kiriskin import fe, sim
     from kiriskin.specimen import Pull, Tube
 
@@ -158,7 +159,7 @@ def compare_tube(specimen, *, displacement: float = 20.0, n_increments: int = 20
         from kiriskin.fe.runner import CalculixError
 
         raise CalculixError(f"the shell tube of {spec.design.label()} converged no increment ({shell.message})")
-    bar = sim.run(spec, Pull(reach), model=sim.preset_for(spec).overridden(ridge_ratio=ridge_ratio).model,
+    bar = sim.run(spec, Pull(reach), model=sim.preset_for(spec, model).overridden(ridge_ratio=ridge_ratio).model,
                   stepping=sim.Stepping(increments=max(n_increments, 10)))
     design = spec.design
     hi = min(reach, float(np.max(bar.obs.displacement)))

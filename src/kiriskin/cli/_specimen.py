@@ -25,10 +25,38 @@ def compliance_flags(args) -> list[str]:
     return [flag for flag, dest in COMPLIANCE_FLAGS if _get(args, dest) not in (None, False)]
 
 
+def add_preset_argument(p) -> None:
+    """The ``--preset FILE.toml`` flag of the commands that build a specimen."""
+    p.add_argument("--preset", default=None, metavar="FILE.toml",
+                   help="a preset file (kiriskin calibrate --preset-out): its material, a tube's compliance and "
+                        "the bar-and-hinge model (fold stiffness ...) replace the defaults; flags still apply")
+
+
+def preset_file_of(args):
+    """The :class:`~kiriskin.sim.calibration.Preset` of ``--preset FILE`` (read once), or ``None``."""
+    path = _get(args, "preset")
+    if not path:
+        return None
+    loaded = _get(args, "_preset_file")
+    if loaded is None or loaded[0] != path:
+        from kiriskin.sim.presetio import read_preset
+
+        loaded = (path, read_preset(path))
+        setattr(args, "_preset_file", loaded)
+    return loaded[1]
+
+
 def material_of(args):
-    """PETG with stiffening panels, or the thin substrate alone (``--no-panels``)."""
+    """PETG with stiffening panels, or the thin substrate alone (``--no-panels``); a preset file's
+    material (``--preset``), which ``--no-panels`` must agree with."""
+    from kiriskin.errors import DesignError
     from kiriskin.specimen import PETG, PETG_THIN
 
+    file = preset_file_of(args)
+    if file is not None:
+        if _get(args, "no_panels") and file.material.has_panels:
+            raise DesignError(f"--no-panels with --preset {args.preset}, whose material has stiffening panels")
+        return file.material
     return PETG_THIN if _get(args, "no_panels") else PETG
 
 
@@ -42,7 +70,9 @@ def layout_of(args):
     if not _get(args, "tube"):
         return Cell()
     n, m = _get(args, "tube_cells") or (_get(args, "axial", 5), _get(args, "circ", 4))
-    return Tube(n, m, ends=_get(args, "ends") or "hinged", section=_get(args, "section"))
+    file = preset_file_of(args)
+    section = _get(args, "section") or (None if file is None else file.tube_section)
+    return Tube(n, m, ends=_get(args, "ends") or "hinged", section=section)
 
 
 def compliance_of(args, layout, material):
@@ -61,7 +91,9 @@ def compliance_of(args, layout, material):
         return None
     sub = _get(args, "subdivide")
     plates = sub is not None and sub > 1  # plate meshes: no specimen compliance
-    base = Compliance.rigid() if _get(args, "rigid_specimen") or (plates and not given) else Compliance()
+    file = preset_file_of(args)
+    fabricated = file.compliance if file is not None and file.compliance is not None else Compliance()
+    base = Compliance.rigid() if _get(args, "rigid_specimen") or (plates and not given) else fabricated
     strip = args.end_strip if _get(args, "end_strip") is not None else \
         (0.0 if layout.ends == "clamped" else base.end_strip)
     tape = base.tape_band if _get(args, "tape_band") is None else args.tape_band
@@ -73,12 +105,16 @@ def specimen_of(args, design, *, fabricated: bool = True, imperfection: float | 
     """The :class:`~kiriskin.specimen.Specimen` the flags describe. ``fabricated``: a tube with panels
     is the fabricated specimen (:func:`compliance_of`; ``simulate``); ``False``: rigidly bonded (the
     commands without compliance flags: ``buckle``, ``fe``, ``compare``). ``imperfection``: the
-    reference shape's size (default the specimen's)."""
+    reference shape's size (default the specimen's). ``--preset FILE`` gives the material, the size, a
+    tube's section and a fabricated tube's compliance (each flag still applies over it)."""
     from kiriskin.specimen import Specimen
 
     layout, material = layout_of(args), material_of(args)
     compliance = compliance_of(args, layout, material) if fabricated else None
     kw = {} if imperfection is None else {"imperfection": imperfection}
+    file = preset_file_of(args)
+    if file is not None:
+        kw["size"] = file.L
     return Specimen(design, layout, material=material, compliance=compliance, **kw)
 
 
@@ -88,12 +124,13 @@ def model_of(args, specimen):
 
 
 def preset_of(args, specimen):
-    """The bar-and-hinge preset of the specimen (:func:`kiriskin.sim.backend.preset_for`) with
-    ``--fold-k``, ``--ridge-ratio`` and, for sheets and tubes, ``--subdivide`` put in its model (a
+    """The bar-and-hinge preset of the specimen (:func:`kiriskin.sim.backend.preset_for`; with
+    ``--preset FILE``, the file's model) with ``--fold-k``, ``--ridge-ratio`` and, for sheets and tubes, ``--subdivide`` put in its model (a
     sheet's default is N5B8 panels)."""
     from kiriskin.sim.backend import preset_for
 
-    preset = preset_for(specimen).overridden(fold_k=_get(args, "fold_k"), ridge_ratio=_get(args, "ridge_ratio"))
+    file = preset_file_of(args)
+    preset = preset_for(specimen, None if file is None else file.model).overridden(fold_k=_get(args, "fold_k"), ridge_ratio=_get(args, "ridge_ratio"))
     sub = _get(args, "subdivide")
     if specimen.layout.kind == "sheet":
         return preset.with_(subdivide=sub or 1)

@@ -18,6 +18,9 @@ def register(sub) -> None:
                    help="ridge fold stiffness over the other folds' (default: the preset's, 0 with panels)")
     p.add_argument("--modes", type=int, default=4, help="number of modes (default 4)")
     p.add_argument("--vtk", default=None, help="folder for the mode shapes (.vtu)")
+    from kiriskin.cli._specimen import add_preset_argument
+
+    add_preset_argument(p)
     p.set_defaults(func=run)
 
 

@@ -36,6 +36,9 @@ def register(sub) -> None:
                         "the dynamic fallback (default: cells auto, tubes static)")
     p.add_argument("--keep", default=None, metavar="DIR", help="leave the shell model's decks and results in DIR")
     p.add_argument("--out", default="out", help="folder for the figure and the JSON table (default out)")
+    from kiriskin.cli._specimen import add_preset_argument
+
+    add_preset_argument(p)
     p.set_defaults(func=run)
 
 
@@ -64,7 +67,8 @@ def run(args) -> int:
     rows = []
     for d in designio.load(args.design):
         keep = None if args.keep is None else Path(args.keep) / d.label()
-        c = compare_cell(_specimen.specimen_of(args, d, fabricated=False), eps_end=args.strain,
+        spec = _specimen.specimen_of(args, d, fabricated=False)
+        c = compare_cell(spec, eps_end=args.strain, model=_specimen.preset_of(args, spec).model,
                          n_increments=args.increments, ridge_ratio=args.ridge_ratio,
                          shell=_shell(args), ccx=_ccx(args, keep, "auto"))
         fig = plot_cell(c, out / f"compare_{d.label()}_cell.png")
@@ -88,7 +92,8 @@ def _tube(args, out) -> int:
     rows = []
     for d in designio.load(args.design):
         keep = None if args.keep is None else Path(args.keep) / d.label()
-        c = compare_tube(_specimen.specimen_of(args, d, fabricated=False), displacement=args.displacement,
+        spec = _specimen.specimen_of(args, d, fabricated=False)
+        c = compare_tube(spec, displacement=args.displacement, model=_specimen.preset_of(args, spec).model,
                          n_increments=args.increments,
                          ridge_ratio=args.ridge_ratio, shell=_shell(args), ccx=_ccx(args, keep, "static"))
         fig = plot_tube(c, out / f"compare_{d.label()}_tube.png")

@@ -43,6 +43,9 @@ def register(sub) -> None:
     p.add_argument("--vtk", default=None, help="folder for a VTU series (.vtu + .pvd) for ParaView")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of the text line")
     p.add_argument("--keep", default=None, metavar="DIR", help="leave the .inp decks and ccx results in DIR")
+    from kiriskin.cli._specimen import add_preset_argument
+
+    add_preset_argument(p)
     p.set_defaults(func=run)
 
 

@@ -119,6 +119,9 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     _add_medium_options(p)
+    from kiriskin.cli._specimen import add_preset_argument
+
+    add_preset_argument(p)
     p.set_defaults(func=run)
 
 
@@ -227,10 +230,25 @@ def run(args) -> int:
 
 
 def _preset(args):
-    """The skin's preset: :data:`~kiriskin.friction.params.SKIN_PRESET` with ``--ridge-ratio`` put in."""
+    """The skin's preset: :data:`~kiriskin.friction.params.SKIN_PRESET` with ``--ridge-ratio`` put in;
+    with ``--preset FILE`` the file's material, size and fold calibration (``fold_k``, ``length_scale``:
+    a calibrated skin) — the drag's own modelling choices (every fold sprung, N5B8 panels) stay."""
+    from kiriskin.cli._specimen import preset_file_of
     from kiriskin.friction.params import SKIN_PRESET
 
-    return SKIN_PRESET.overridden(ridge_ratio=args.ridge_ratio)
+    base, file = SKIN_PRESET, preset_file_of(args)
+    if file is not None:
+        base = base.with_(material=file.material, L=file.L, fold_k=file.model.fold_k,
+                          length_scale=file.model.length_scale)
+    return base.overridden(ridge_ratio=args.ridge_ratio)
+
+
+def _tube_specimen(args, design):
+    """The dragged tube: the skin's material and size (:func:`_preset`), no fabricated compliance."""
+    from kiriskin.specimen import Specimen, Tube
+
+    p = _preset(args)
+    return Specimen(design, Tube(), material=p.material, size=p.L)
 
 
 def _mirror_check(args, design, setup, pred) -> dict:
@@ -239,12 +257,12 @@ def _mirror_check(args, design, setup, pred) -> dict:
 
     from kiriskin.friction import predict
     from kiriskin.friction.symmetry import TUBE_MIRROR_TOL, tube_mirror_deviation, tube_mirror_violation
-    from kiriskin.specimen import Drag, Specimen, Tube
+    from kiriskin.specimen import Drag
 
     other = setup.with_(first="down" if setup.first == "up" else "up")
     tick, close = _progress(args, design.mirrored().label() + " (mirror)")
     try:
-        mirrored = predict(Specimen(design.mirrored(), Tube()), Drag(other), model=_preset(args).model, progress=tick)
+        mirrored = predict(_tube_specimen(args, design.mirrored()), Drag(other), model=_preset(args).model, progress=tick)
     finally:
         close()
     dev = tube_mirror_deviation(pred, mirrored)
@@ -255,11 +273,11 @@ def _mirror_check(args, design, setup, pred) -> dict:
 def _run_one(args, design, setup) -> int:
     from kiriskin.friction import predict
     from kiriskin.friction.trace import reduce_prediction, summary
-    from kiriskin.specimen import Drag, Specimen, Tube
+    from kiriskin.specimen import Drag
 
     tick, close = _progress(args, design.label())
     try:
-        pred = predict(Specimen(design, Tube()), Drag(setup), model=_preset(args).model, progress=tick)
+        pred = predict(_tube_specimen(args, design), Drag(setup), model=_preset(args).model, progress=tick)
     finally:
         close()
     reduced = reduce_prediction(pred, args.csv)

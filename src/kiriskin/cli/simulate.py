@@ -88,6 +88,9 @@ def register(sub) -> None:
     from kiriskin.cli import _ensemble as ensemble  # --ensemble N --seed S --imperfection MM --correlation MM ...
 
     ensemble.add_arguments(p)
+    from kiriskin.cli._specimen import add_preset_argument
+
+    add_preset_argument(p)
     p.set_defaults(func=run)
 
 
