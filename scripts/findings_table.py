@@ -16,7 +16,7 @@ def refinement() -> str:
     """The contact-point refinement study: the strip of the four paper designs and the coarse AP tube
     of tests/test_friction_tube.py at every subdivision count of REFINEMENT_SUBDIVISIONS."""
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_friction_tube import N_AXIAL, SETUP
+    from test_friction_tube import CREASE_PRESET, N_AXIAL, SETUP
 
     from kiriskin import catalogue
     from kiriskin.friction.params import DragSetup
@@ -37,7 +37,7 @@ def increments() -> str:
     """The drag's increment study: the coarse AP tube of tests/test_friction_tube.py on the default rough
     foam at every density of INCREMENT_STUDY (tests/test_friction_increments.py checks the table)."""
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_friction_tube import N_AXIAL, SETUP
+    from test_friction_tube import CREASE_PRESET, N_AXIAL, SETUP
 
     from kiriskin import catalogue
     from kiriskin.friction.params import ROUGHNESS_RMS
@@ -51,17 +51,20 @@ def increments() -> str:
 
 def main() -> int:
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_friction_tube import N_AXIAL, SETUP
+    from test_friction_tube import CREASE_PRESET, N_AXIAL, SETUP
 
     from kiriskin import catalogue
     from kiriskin.fileio import atomic_open
-    from kiriskin.friction.findings import docs_table, tubes_table
+    from kiriskin.friction.findings import crease_table, docs_table, tubes_table
     from kiriskin.friction.strip import predict_strip
     from kiriskin.friction.tube import predict_tube
 
     names = ("SN", "SP", "AN", "AP")
     strip = predict_strip([catalogue.get(n) for n in names])
     tubes = {n: predict_tube(catalogue.get(n), SETUP, n_axial=N_AXIAL) for n in names}
+    crease_tubes = {n: predict_tube(catalogue.get(n), SETUP, n_axial=N_AXIAL, preset=CREASE_PRESET) for n in names}
+    crease_strips = {"MERLIN2 folds": strip, "crease law": predict_strip([catalogue.get(n) for n in names],
+                                                                          preset=CREASE_PRESET)}
     doc = ROOT / "docs" / "friction.md"
     text = doc.read_text(encoding="utf-8")
     from kiriskin.friction.report import STRIP_DESIGNS, strip_markdown
@@ -69,7 +72,8 @@ def main() -> int:
     catalogue_strip = predict_strip([catalogue.get(n) for n in STRIP_DESIGNS])
     for key, table in (("findings", docs_table(strip, tubes, SETUP, N_AXIAL)), ("coarse-tubes", tubes_table(tubes)),
                        ("strip", strip_markdown(catalogue_strip)), ("contact-points", refinement()),
-                       ("increments", increments())):
+                       ("increments", increments()),
+                       ("crease", crease_table(crease_strips, {"MERLIN2 folds": tubes, "crease law": crease_tubes}))):
         begin, end = f"<!-- {key}:begin -->\n", f"<!-- {key}:end -->"
         text = text[:text.index(begin) + len(begin)] + table + text[text.index(end):]
         print(table)

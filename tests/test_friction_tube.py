@@ -14,10 +14,11 @@ import pytest
 
 from kiriskin import catalogue
 from kiriskin.errors import KiriskinError
-from kiriskin.friction.params import DragSetup
+from kiriskin.friction.params import SKIN_PRESET, DragSetup
 from kiriskin.friction.strip import StripSetup, predict_strip
 from kiriskin.friction.trace import reduce_prediction, summary
 from kiriskin.friction.tube import cap_radius, predict_tube
+from kiriskin.specimen.material import PETG_CREASE_K
 
 N_AXIAL = 3
 OPEN_MM = 20.0 * N_AXIAL / 5  # the paper's 2 cm over 5 cells, as a strain
@@ -28,6 +29,16 @@ SYMMETRIC_TOL = 0.03
 @pytest.fixture(scope="module")
 def runs():
     return {n: predict_tube(catalogue.get(n), SETUP, n_axial=N_AXIAL) for n in ("SN", "SP", "AN", "AP")}
+
+
+#: The skin with the first-principles crease law (docs/crease.md) in place of MERLIN2's fold calibration.
+CREASE_PRESET = SKIN_PRESET.with_(name="petg-panels-crease", crease_k=PETG_CREASE_K)
+
+
+@pytest.fixture(scope="module")
+def crease_runs():
+    return {n: predict_tube(catalogue.get(n), SETUP, n_axial=N_AXIAL, preset=CREASE_PRESET)
+            for n in ("SN", "SP", "AN", "AP")}
 
 
 def steady_mean(p, direction):
@@ -382,3 +393,28 @@ def test_the_drag_figure_says_what_its_colours_are_and_clips_no_title(runs):
     t = title.get_window_extent(r)
     assert fig.bbox.x0 - 1 <= t.x0 and t.x1 <= fig.bbox.x1 + 1 and t.y1 <= fig.bbox.y1 + 1
     plt.close(fig)
+
+
+@pytest.mark.slow
+def test_the_crease_law_keeps_the_symmetric_tubes_symmetric_and_the_rod_balanced(crease_runs):
+    for n, p in crease_runs.items():
+        assert p.opened and p.completed, (n, p.message)
+        np.testing.assert_allclose(p.force_N, -p.friction_N, atol=1e-6 * np.max(np.abs(p.force_N)))
+    for n in ("SN", "SP"):
+        p = crease_runs[n]
+        assert abs(steady_mean(p, -1)) / abs(steady_mean(p, 1)) == pytest.approx(1.0, abs=SYMMETRIC_TOL), n
+
+
+@pytest.mark.slow
+def test_the_docs_crease_table_is_the_codes(runs, crease_runs):
+    """docs/friction.md's table of the predictions with MERLIN2's folds and with the crease law (regenerate
+    with scripts/findings_table.py)."""
+    from pathlib import Path
+
+    from kiriskin.friction.findings import crease_table
+
+    names = ("SN", "SP", "AN", "AP")
+    strips = {"MERLIN2 folds": predict_strip([catalogue.get(n) for n in names]),
+              "crease law": predict_strip([catalogue.get(n) for n in names], preset=CREASE_PRESET)}
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "friction.md").read_text(encoding="utf-8")
+    assert _findings_block(doc, "crease") == crease_table(strips, {"MERLIN2 folds": runs, "crease law": crease_runs})

@@ -44,6 +44,14 @@ def _specimen(design_or_specimen, layout):
     return Specimen(design_or_specimen, layout)
 
 
+def _matched(shell, model, spec):
+    """The shell whose crease strip reproduces the bar-and-hinge model's crease law, when the model has one
+    (``crease_k``: one fold stiffness for both backends, :meth:`kiriskin.fe.Shell.reproducing`)."""
+    if model is None or model.crease_k is None or shell.ideal_folds:
+        return shell
+    return shell.reproducing(model.crease_k, spec.material)
+
+
 def compare_cell(specimen, *, eps_end: float | None = None, n_increments: int = 20,
                  ridge_ratio: float | None = None, shell=None, ccx=None, model=None) -> CellComparison:
     """Two runs and one table: the shell cell (:func:`kiriskin.fe.run`) of ``specimen`` (a
@@ -51,14 +59,15 @@ def compare_cell(specimen, *, eps_end: float | None = None, n_increments: int = 
     (default the closed form at 0.95 θ*), then the bar-and-hinge cell (:func:`kiriskin.sim.run`, its
     ``ridge_ratio``) to the εx the shell reached (or ``eps_end``); ``shell``, ``ccx``: the shell
     backend's options (:class:`~kiriskin.fe.Shell`, :class:`~kiriskin.fe.Ccx`); ``model``: the
-    bar-and-hinge model (:class:`~kiriskin.sim.calibration.BarHinge`; ``None``: the specimen's)."""
+    bar-and-hinge model (:class:`~kiriskin.sim.calibration.BarHinge`; ``None``: the specimen's; with a
+    ``crease_k`` the shell's crease strip is chosen to reproduce it, :func:`_matched`)."""
     from kiriskin import fe, sim
     from kiriskin.sim.analysis import closed_form
     from kiriskin.specimen import Cell, Stretch
 
     spec = _specimen(specimen, Cell())
     design = spec.design
-    options = dict(shell=shell or fe.Shell(), ccx=ccx or fe.Ccx(), n_increments=n_increments)
+    options = dict(shell=_matched(shell or fe.Shell(), model, spec), ccx=ccx or fe.Ccx(), n_increments=n_increments)
     shell = fe.run(spec, Stretch(eps_end=eps_end), **options)
     reach = float(shell.obs.eps_x[-1])  # compare up to where the shell model got
     bar = sim.run(spec, Stretch(eps_end=reach if eps_end is None else eps_end),
@@ -147,12 +156,13 @@ def compare_tube(specimen, *, displacement: float = 20.0, n_increments: int = 20
     :class:`~kiriskin.specimen.Specimen` of a tube with hinged ends, or a design: its 5 × 4 PETG tube)
     pulled by ``displacement`` mm, then the bar-and-hinge tube (:func:`kiriskin.sim.run`, its
     ``ridge_ratio``) to the cap displacement the shell model reached; ``shell``, ``ccx``: the shell
-    backend's options; ``model``: the bar-and-hinge model (``None``: the specimen's)."""
+    backend's options; ``model``: the bar-and-hinge model (``None``: the specimen's; with a ``crease_k``
+    the shell's crease strip reproduces it)."""
     from kiriskin import fe, sim
     from kiriskin.specimen import Pull, Tube
 
     spec = _specimen(specimen, Tube())
-    options = dict(shell=shell or fe.Shell(), ccx=ccx or fe.Ccx(), n_increments=n_increments)
+    options = dict(shell=_matched(shell or fe.Shell(), model, spec), ccx=ccx or fe.Ccx(), n_increments=n_increments)
     shell = fe.run(spec, Pull(displacement), **options)
     reach = float(shell.obs.displacement[-1])
     if not reach > 0:

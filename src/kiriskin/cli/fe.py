@@ -49,6 +49,17 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _reproducing(args, shell, spec):
+    """With ``--preset FILE`` whose model has a crease law (``crease_k``) and no ``--crease-modulus``, the
+    shell whose crease strip reproduces it (:meth:`kiriskin.fe.Shell.reproducing`)."""
+    from kiriskin.cli import _specimen as S
+
+    file = S.preset_file_of(args)
+    if file is None or file.model.crease_k is None or args.crease_modulus is not None or args.ideal_folds:
+        return shell
+    return shell.reproducing(file.model.crease_k, spec.material)
+
+
 def run(args) -> int:
     import json
 
@@ -79,7 +90,7 @@ def run(args) -> int:
     out = []
     for d in designs:
         spec = S.specimen_of(args, d, fabricated=False, imperfection=args.imperfection)
-        r = fe_run(spec, loading, shell=shell, ccx=ccx, n_increments=args.increments, buckle=args.buckle,
+        r = fe_run(spec, loading, shell=_reproducing(args, shell, spec), ccx=ccx, n_increments=args.increments, buckle=args.buckle,
                    planar=args.planar)
         suffix = "" if len(designs) == 1 else f"_{d.label()}"
         if args.csv:

@@ -13,7 +13,7 @@ from the :class:`~kiriskin.specimen.Material`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -74,6 +74,28 @@ class Shell:
     def t_crease(self, material: Material) -> float:
         """The crease strip's thickness: ``crease_thickness``, else the substrate's."""
         return material.substrate if self.crease_thickness is None else float(self.crease_thickness)
+
+    def strip_stiffness(self, material: Material) -> float:
+        """The fold stiffness per unit length (N·mm/rad per mm) of the crease strip bent between rigid panels:
+        its plate modulus over its width, ``(r E) t_c³ / (12 (1 − ν²)) / w_c`` (cylindrical bending)."""
+        t = self.t_crease(material)
+        return self.crease_modulus_ratio * material.E * t**3 / (12.0 * (1.0 - material.nu**2)) / self.crease_width
+
+    def reproducing(self, crease_k: float, material: Material) -> "Shell":
+        """This shell with the crease strip's modulus chosen so that the strip reproduces a crease law of
+        ``crease_k`` per unit length (:meth:`strip_stiffness`; the bar-and-hinge model's ``crease_k``: one
+        fold stiffness for both backends). Ideal folds have no strip to choose.
+
+        >>> from kiriskin.specimen.material import PETG, PETG_CREASE_K
+        >>> s = Shell().reproducing(PETG_CREASE_K, PETG)
+        >>> round(s.strip_stiffness(PETG) / PETG_CREASE_K, 12), round(s.crease_modulus_ratio, 4)
+        (1.0, 0.2863)
+        """
+        if self.ideal_folds:
+            raise bad_value("ideal_folds", "False to reproduce a crease law with the strip", self.ideal_folds)
+        if not is_positive_number(crease_k):
+            raise bad_value("crease_k", "crease_k > 0 (N mm / rad per mm)", crease_k)
+        return replace(self, crease_modulus_ratio=self.crease_modulus_ratio * crease_k / self.strip_stiffness(material))
 
 
 def split(poly: list, X: dict, point, normal, make_key) -> tuple[list, list]:

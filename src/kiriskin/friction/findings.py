@@ -218,3 +218,23 @@ def tubes_table(tubes: dict) -> str:
                      f"{len(p.slip_events.get('up', []))} / {len(p.slip_events.get('down', []))} | {pops} | "
                      f"{created:.3f} |")
     return "\n".join(lines) + "\n"
+
+
+def crease_table(strips: dict, tubes: dict) -> str:
+    """A Markdown table of how the predictions move from one fold stiffness to another:
+    ``strips = {label: StripResult}`` and ``tubes = {label: {name: TubePrediction}}``, two labels each
+    (the first the reference), the same designs in each. Per design: the strip's anisotropy and normal
+    force, the tube's up force, anisotropy and mean normal force, each as ``first → second``."""
+    (a, sa), (b, sb) = strips.items()
+    (_, ta), (_, tb) = tubes.items()
+    da = {d["design"]: d for d in sa.to_dicts()}
+    db = {d["design"]: d for d in sb.to_dicts()}
+    lines = [f"| design | strip: anisotropy down/up ({a} → {b}) | strip: normal (N) | tube: up (N) "
+             "| tube: anisotropy down/up | tube: mean normal (N) |", "|---|---|---|---|---|---|"]
+    for name in ta:
+        x, y = tube_numbers(ta[name]), tube_numbers(tb[name])
+        na, nb = float(np.mean(ta[name].normal_N)), float(np.mean(tb[name].normal_N))
+        lines.append(f"| {name} | {da[name]['anisotropy']:.4f} → {db[name]['anisotropy']:.4f} "
+                     f"| {da[name]['normal_N']:.4g} → {db[name]['normal_N']:.4g} | {x['up']:.4g} → {y['up']:.4g} "
+                     f"| {x['anisotropy']:.3f} → {y['anisotropy']:.3f} | {na:.3g} → {nb:.3g} |")
+    return "\n".join(lines) + "\n"

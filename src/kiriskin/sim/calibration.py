@@ -76,7 +76,11 @@ class BarHinge:
     The fold stiffness is set from here, in one place (:func:`kirigami_fold_k`): ``length_scale`` is
     the calibration's ``L* / L_F`` (Liu & Paulino 2017), ``fold_k`` the paper's connector stiffness
     ``k`` (N·mm/rad, three connectors per fold line; ``None``: calibrated from the substrate),
-    ``ridge_ratio`` the ridge folds' stiffness over the others'. ``fold_limits``: the limit angles
+    ``crease_k`` a crease law's stiffness per unit length of fold line (N·mm/rad per mm = N/rad, e.g.
+    the perforated crease's first-principles :data:`~kiriskin.specimen.material.CREASE_K`; used when
+    ``fold_k`` is ``None``; it already includes the perforation, so a fabricated tube's
+    ``crease_factor`` then weakens only the bars along the fold lines), ``ridge_ratio`` the ridge folds'
+    stiffness over the others'. ``fold_limits``: the limit angles
     ``θ1 < θ2`` of the folds' enhanced-linear law. MERLIN2's default 45°/315° would stiffen hinges
     that legitimately fold flat (the ridge of a hinge reaches 360° at ``θ = λ``; AN's and AP's small
     hinges pass 345° before ``0.95 θ*``), so kirigami folds default to 5°/355°, a penetration guard
@@ -91,6 +95,7 @@ class BarHinge:
     name: str = "bar-and-hinge"
     length_scale: float = DEFAULT_LENGTH_SCALE
     fold_k: float | None = None
+    crease_k: float | None = None
     ridge_ratio: float = 1.0
     fold_limits: tuple[float, float] = KIRIGAMI_FOLD_LIMITS
     subdivide: int = 1
@@ -102,6 +107,9 @@ class BarHinge:
             raise bad_value("length_scale", "length_scale > 0", v)
         if self.fold_k is not None and not self.fold_k >= 0:
             raise bad_value("fold_k", "fold_k >= 0 (N mm / rad per connector)", self.fold_k)
+        if self.crease_k is not None and not (isinstance(self.crease_k, (int, float)) and not isinstance(self.crease_k, bool)
+                                              and math.isfinite(self.crease_k) and self.crease_k > 0):
+            raise bad_value("crease_k", "crease_k > 0 (N mm / rad per mm of fold line)", self.crease_k)
         try:
             ridge_ok = bool(np.isfinite(self.ridge_ratio) and self.ridge_ratio >= 0)
         except TypeError:
@@ -193,11 +201,14 @@ def kirigami_fold_k(preset: Preset, fold_length):
     """Stiffness per unit length of kirigami folds of length ``fold_length`` (mm).
 
     ``3 fold_k / L_F`` (the paper's three connectors per fold line) where the preset
-    gives ``fold_k``, else calibrated from the substrate (:func:`fold_stiffness`).
+    gives ``fold_k``, else its ``crease_k`` (a crease law per unit length, whatever the length), else
+    calibrated from the substrate (:func:`fold_stiffness`).
     """
     L = np.asarray(fold_length, dtype=float)
     if preset.model.fold_k is not None:
         return 3.0 * preset.model.fold_k / L
+    if preset.model.crease_k is not None:
+        return np.full(L.shape, float(preset.model.crease_k))
     mat = preset.material
     return fold_stiffness(mat.E, mat.nu, mat.substrate, L, preset.model.length_scale)
 

@@ -168,13 +168,16 @@ def fold_line_bars(model: Model, HN: np.ndarray) -> np.ndarray:
     return np.isin(key(model.bars), key(pairs))
 
 
-def weaken_creases(model: Model, HN: np.ndarray, factor: float, crease_groups: tuple[int, ...]) -> Model:
-    """The fold springs in ``crease_groups`` and the bars along the fold lines times ``factor``."""
+def weaken_creases(model: Model, HN: np.ndarray, factor: float, crease_groups: tuple[int, ...], *,
+                   springs: bool = True) -> Model:
+    """The fold springs in ``crease_groups`` (unless ``springs`` is False: a crease law that includes the
+    perforation) and the bars along the fold lines times ``factor``."""
     if factor == 1.0:
         return model
     k = model.hinge_k.copy()
-    crease = (model.hinge_law == FOLD) & np.isin(model.hinge_group, crease_groups)
-    k[crease] *= factor
+    if springs:
+        crease = (model.hinge_law == FOLD) & np.isin(model.hinge_group, crease_groups)
+        k[crease] *= factor
     area = model.bar_area.copy()
     area[fold_line_bars(model, HN)] *= factor
     return model.with_(hinge_k=k, bar_area=area)

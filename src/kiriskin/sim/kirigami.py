@@ -140,16 +140,17 @@ def _folded(d: Design, keys: list, X: np.ndarray, theta: float, conf=None) -> np
 def _fold_stiffness(model: Model, preset: Preset) -> Model:
     """The one place the preset's ``fold_k`` and ``ridge_ratio`` reach the model's folds.
 
-    Without ``fold_k`` the folds keep their calibration (:func:`~kiriskin.sim.model.from_panels`
+    Without ``fold_k`` or ``crease_k`` the folds keep their calibration (:func:`~kiriskin.sim.model.from_panels`
     and the image hinges both use :func:`~kiriskin.sim.calibration.fold_stiffness`); with
-    it every fold gets the paper's connectors (:func:`~kiriskin.sim.calibration.kirigami_fold_k`).
+    one, every fold gets the paper's connectors or the crease law (:func:`~kiriskin.sim.calibration.kirigami_fold_k`).
     Then the ridges get their share.
     """
     cal = preset.model
-    if cal.fold_k is None and cal.ridge_ratio == 1.0:
+    given = cal.fold_k is not None or cal.crease_k is not None
+    if not given and cal.ridge_ratio == 1.0:
         return model
     k = model.hinge_k.copy()
-    if cal.fold_k is not None:  # the kirigami folds (a specimen's tape-band creases keep the substrate's)
+    if given:  # the kirigami folds (a specimen's tape-band creases keep the substrate's)
         folds = (model.hinge_law == FOLD) & (model.hinge_group < len(HINGE_GROUPS))
         k[folds] = kirigami_fold_k(preset, model.hinge_length[folds])
     k[model.hinge_group == HINGE_GROUPS.index("ridge")] *= cal.ridge_ratio
@@ -231,7 +232,8 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
     model, centre_of = _model(pl, X, mesh, preset, fold_limits, lat_ref, bands=bands)
     if spec is not None:  # perforated creases: fold lines weaker than the uncut substrate
         model = compliance_.weaken_creases(model, pl.HN, spec.crease_factor,
-                                         (HINGE_GROUPS.index("ridge"), HINGE_GROUPS.index("flap_fold")))
+                                         (HINGE_GROUPS.index("ridge"), HINGE_GROUPS.index("flap_fold")),
+                                         springs=preset.model.crease_k is None or preset.model.fold_k is not None)
     edges = compliance_.strip_edges(pl) if spec is not None and spec.end_strip > 0 else None
     return _layout(topo, pl, model, X, normals, mesh, centre_of, d, preset, seed_strain, strip_edges=edges)
 

@@ -31,6 +31,13 @@ PETG_YIELD: float = 50.0
 #: Ligament fraction of the fold lines' dotted cuts: dashes 0.5 mm at a 1 mm pitch (paper Appendix
 #: (fabrication): "dots approximately 1 mm distant"; :class:`kiriskin.fab.layout.Perforation`'s defaults).
 CREASE_LIGAMENT: float = 0.5
+#: The default perforated crease's stiffness per unit length of fold line (N·mm/rad per mm = N/rad), from
+#: first principles: the CalculiX virtual test of :mod:`kiriskin.fe.crease` (0.05 mm PETG substrate,
+#: dashes 0.5 mm at a 1 mm pitch, 0.1 mm kerf, 1 mm free width between the panels), Richardson-extrapolated
+#: over its mesh study (docs/crease.md, *Mesh convergence*, which tests/test_fe_crease.py regenerates;
+#: tests/test_crease_backends.py checks this value against it). A crease law for
+#: :class:`~kiriskin.sim.calibration.BarHinge`'s ``crease_k``.
+PETG_CREASE_K: float = 0.01917
 
 
 @dataclass(frozen=True)
