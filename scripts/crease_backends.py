@@ -50,7 +50,8 @@ def main() -> None:
     print(f"shell strip {args.crease} mm: default modulus ratio {base.crease_modulus_ratio:g} "
           f"(k = {base.strip_stiffness(PETG):.4g} N/rad), reproducing ratio {law.crease_modulus_ratio:.4g} "
           f"(k = {law.strip_stiffness(PETG):.4g})", flush=True)
-    rows = ["| specimen | shell strip | bar-and-hinge folds | ridges | reach | shell / bar-and-hinge force at 20, 40, 60, 80, 100 % of it |",
+    rows = ["| specimen | shell strip | bar-and-hinge folds | ridges | reach "
+            "| shell / bar-and-hinge force at 20, 40, 60, 80, 100 % of it |",
             "|---|---|---|---|---|---|"]
     cases = [(d, Specimen(catalogue.get(d), Cell()), None) for d in args.designs.split(",")]
     if args.tube:

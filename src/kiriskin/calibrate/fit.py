@@ -195,7 +195,8 @@ def _loading(specimen: Specimen, preset: Preset, u_max: float):
     return Stretch(eps_end=float(km.seed_strain[0]) + u_max / a1)
 
 
-def model_curve(specimen: Specimen, preset: Preset, u_max: float, *, stepping=None) -> tuple[np.ndarray, np.ndarray, bool, str]:
+def model_curve(specimen: Specimen, preset: Preset, u_max: float, *,
+                stepping=None) -> tuple[np.ndarray, np.ndarray, bool, str]:
     """The bar-and-hinge model's ``(displacement mm, force N, completed, message)`` of the specimen
     pulled to ``u_max`` mm (a cell: its ``εx · 2 Lx``)."""
     from kiriskin.sim.backend import preset_for, run

@@ -90,7 +90,8 @@ def run(args) -> int:
     out = []
     for d in designs:
         spec = S.specimen_of(args, d, fabricated=False, imperfection=args.imperfection)
-        r = fe_run(spec, loading, shell=_reproducing(args, shell, spec), ccx=ccx, n_increments=args.increments, buckle=args.buckle,
+        r = fe_run(spec, loading, shell=_reproducing(args, shell, spec), ccx=ccx, n_increments=args.increments,
+                   buckle=args.buckle,
                    planar=args.planar)
         suffix = "" if len(designs) == 1 else f"_{d.label()}"
         if args.csv:

@@ -107,8 +107,9 @@ class BarHinge:
             raise bad_value("length_scale", "length_scale > 0", v)
         if self.fold_k is not None and not self.fold_k >= 0:
             raise bad_value("fold_k", "fold_k >= 0 (N mm / rad per connector)", self.fold_k)
-        if self.crease_k is not None and not (isinstance(self.crease_k, (int, float)) and not isinstance(self.crease_k, bool)
-                                              and math.isfinite(self.crease_k) and self.crease_k > 0):
+        ck = self.crease_k
+        if ck is not None and not (isinstance(ck, (int, float)) and not isinstance(ck, bool)
+                                   and math.isfinite(ck) and ck > 0):
             raise bad_value("crease_k", "crease_k > 0 (N mm / rad per mm of fold line)", self.crease_k)
         try:
             ridge_ok = bool(np.isfinite(self.ridge_ratio) and self.ridge_ratio >= 0)
