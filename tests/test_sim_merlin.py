@@ -217,13 +217,14 @@ def test_cli_merlin_input_runs_as_displacement_control_and_reports_each_incremen
     assert main(args + ["--json", "--csv", str(tmp_path / "r.csv")]) == 0
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert [r["increment"] for r in rows] == list(range(len(rows))) and rows[-1]["load_factor"] == 1.0
-    assert set(rows[0]) == {"step", "increment", "load_factor", "reactions"}
+    assert set(rows[0]) == {"step", "increment", "load_factor", "reactions", "negative_eigenvalues"}
     assert sorted({n for n, a, _ in rows[-1]["reactions"]}) == right.tolist()
     assert {a for _, a, _ in rows[-1]["reactions"]} == {0}
     # the same fold run directly: the reactions' sum times the displacement is the path's reaction
     m = from_panels(X, P, thickness=T, stiffness=Stiffness(E=E, nu=NU, length_scale=LS))
     path = solve_newton(Problem.build(m, fold_bcs(X, 3, 3, 0.2)), 1.0, NEWTON.with_(increments=8))
     assert np.allclose([r["load_factor"] for r in rows], path.lam)
+    assert [r["negative_eigenvalues"] for r in rows] == path.negative.tolist()
     total = np.array([sum(v for _, _, v in r["reactions"]) for r in rows])
     ref = path.reaction / (-0.2 * np.ptp(X[:, 0]))
     assert np.abs(total - ref).max() <= CLI_TOL * np.abs(ref).max() and np.abs(ref).max() > 0

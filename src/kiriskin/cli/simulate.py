@@ -5,8 +5,9 @@
 ``--merlin`` runs a MERLIN2 input (``Node``, ``Panel``, ``Supp``, ``Load``) as MERLIN2 does
 (:mod:`kiriskin.sim.merlin`): the ``Load`` rows are prescribed displacements (``--force``: forces,
 with the MGDCM arc-length method). ``--json`` prints one object per converged increment,
-``{"step": 1, "increment": i, "load_factor": λ, "reactions": [[node, axis, N], ...]}`` (0-based
-node and axis; increment 0 is the unloaded state; the reactions at the prescribed dofs, or at the
+``{"step": 1, "increment": i, "load_factor": λ, "reactions": [[node, axis, N], ...], "negative_eigenvalues": n}``
+(0-based node and axis; increment 0 is the unloaded state; ``n`` the state's count of negative eigenvalues of
+the reduced tangent, :mod:`kiriskin.sim.stability`; the reactions at the prescribed dofs, or at the
 supported dofs under ``--force``).
 """
 
@@ -237,6 +238,7 @@ def _run_design(args) -> int:
                                                            "crease_factor": sp.crease_factor}
             else:
                 rec.update(eps_x=o.eps_x[-1], eps_y=o.eps_y[-1], stress_MPa=o.stress[-1])
+            rec["stability"] = stability_record(r.path)
             print_json_line(rec)
         elif r.km.layout == "tube":
             print(f"{d.label()}: {r.path.n} increments ({status}); displacement {o.displacement[-1]:.3g} mm, "
@@ -245,7 +247,21 @@ def _run_design(args) -> int:
         else:
             print(f"{d.label()}: {r.path.n} increments ({status}); eps_x {o.eps_x[-1]:.4g}, "
                   f"eps_y {o.eps_y[-1]:.4g}, theta {o.theta[-1]:.4g} rad, stress {o.stress[-1]:.4g} MPa")
+        if not args.json and len(r.path.negative):
+            from kiriskin.sim.stability import summary_line
+
+            print(f"  stability: {summary_line(r.path.critical, r.path.negative)}")
     return 0
+
+
+def stability_record(path) -> dict:
+    """The ``stability`` of ``simulate --json``: the critical points crossed (their mode as the node that moves
+    most) and the last state's count of negative eigenvalues (:mod:`kiriskin.sim.stability`)."""
+    keys = ("increment", "kind", "load_factor", "estimate", "negative_before", "negative_after", "stable_after",
+            "eigenvalue", "eigenvalue_before", "mode_node")
+    last = int(path.negative[-1]) if len(path.negative) else -1
+    return {"critical_points": [{k: c[k] for k in keys if k in c} for c in path.critical],
+            "negative_eigenvalues_end": last, "stable_end": None if last < 0 else last == 0}
 
 
 def _simulate(args, d, analysis, on_increment):
@@ -308,6 +324,8 @@ def _run_merlin(args) -> int:
         raise AnalysisError(f"--merlin takes no DESIGN, got {args.design!r}")
     if args.increments < 1:
         raise AnalysisError(f"--increments must be >= 1, got {args.increments}")
+    from kiriskin.sim.stability import summary_line
+
     mesh = read_merlin(args.merlin)
     opts = {k: v for k, v in (("E", args.E), ("nu", args.nu), ("thickness", args.thickness)) if v is not None}
     run = M.merlin_problem(mesh, length_scale=args.length_scale, force=args.force, **opts)
@@ -321,17 +339,20 @@ def _run_merlin(args) -> int:
     if args.csv:
         names = [f"reaction_{n}_{'xyz'[a]}" for n, a in dofs]
         with atomic_open(args.csv, "w", encoding="utf-8") as f:
-            f.write(",".join(["increment", "load_factor", *names]) + "\n")
+            f.write(",".join(["increment", "load_factor", *names, "negative_eigenvalues"]) + "\n")
             for i in range(path.n):
-                f.write(",".join([str(i), repr(float(path.lam[i]))] + [repr(float(v)) for v in R[i]]) + "\n")
+                f.write(",".join([str(i), repr(float(path.lam[i]))] + [repr(float(v)) for v in R[i]]
+                                 + [str(int(path.negative[i]))]) + "\n")
     if args.json:
         for i in range(path.n):
             print(json.dumps({"step": 1, "increment": i, "load_factor": float(path.lam[i]),
-                              "reactions": [[int(n), int(a), float(v)] for (n, a), v in zip(dofs, R[i])]}))
+                              "reactions": [[int(n), int(a), float(v)] for (n, a), v in zip(dofs, R[i])],
+                              "negative_eigenvalues": int(path.negative[i])}))
     status = "completed" if path.completed else f"stopped early: {path.message}"
     total = R[-1].sum() if R.size else 0.0
     msg = (f"{args.merlin}: {run.model.n_nodes} nodes, {len(run.model.bars)} bars, {len(run.model.hinges)} hinges; "
            f"{path.n - 1} increments ({status}); load factor {path.lam[-1]:.6g}, "
-           f"sum of reactions {total:.6g}, max |reaction sum| {np.abs(R.sum(axis=1)).max():.6g}")
+           f"sum of reactions {total:.6g}, max |reaction sum| {np.abs(R.sum(axis=1)).max():.6g}; "
+           f"stability: {summary_line(path.critical, path.negative)}")
     print(msg, file=__import__("sys").stderr if args.json else __import__("sys").stdout)
     return 0 if path.completed else 1

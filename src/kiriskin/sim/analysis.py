@@ -89,7 +89,8 @@ def observe(km: KirigamiModel, problem: Problem, path: SolutionPath, *, force: n
     return Observations(step=np.arange(n), lam=path.lam, displacement=displacement, force=force, stress=stress,
                         eps_x=ex, eps_y=ey, theta=th, theta_spread=spread, h=h, distortion=distortion,
                         radial_mid=radial, tip_heights=tips, fold_angles=path.theta, energy=path.energy,
-                        jumps=np.asarray(path.jumps, np.int64))
+                        jumps=np.asarray(path.jumps, np.int64),
+                        negative=path.negative if len(path.negative) == n else None)
 
 
 def _streamer(km: KirigamiModel, problem: Problem, sink, force_of, displacement_of):

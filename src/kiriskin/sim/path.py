@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kiriskin.sim.assembly import energy_by_group
+from kiriskin.sim.stability import negative_eigenvalues
 
 
 @dataclass(frozen=True)
@@ -32,6 +33,13 @@ class SolutionPath:
     completed: bool = True
     message: str = ""
     jumps: tuple[int, ...] = ()  # increments reached by a jump (snap) rather than continuously
+    negative: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    critical: tuple = ()
+
+    @property
+    def stable(self) -> np.ndarray:
+        """Whether each state is stable (its tangent positive definite); empty when not tracked."""
+        return self.negative == 0
 
     @property
     def n(self) -> int:
@@ -66,8 +74,23 @@ class PathRecorder:
     jumps: list = field(default_factory=list)
     #: called with the recorder after every recorded increment (streaming output, progress)
     on_add: object = None
+    #: count the negative eigenvalues of every recorded state (:mod:`kiriskin.sim.stability`)
+    stability: bool = True
+    negative: list = field(default_factory=list)
+    modes: dict = field(default_factory=dict)
+    _tangent: object = None  # the last recorded state's tangent (the critical point's "before")
 
     def add(self, lam, ev, its) -> None:
+        if self.stability and ev.tangent is not None:
+            from kiriskin.sim.stability import crossing
+
+            n = negative_eigenvalues(self.problem, ev.tangent)
+            if self.negative and n >= 0 and self.negative[-1] >= 0 and n != self.negative[-1]:
+                c = crossing(self.problem, self._tangent, ev.tangent)
+                if c is not None:
+                    self.modes[len(self.lam)] = c
+            self.negative.append(n)
+            self._tangent = ev.tangent
         self.lam.append(float(lam))
         self.z.append(ev.z.copy())
         self.reaction.append(ev.reaction)
@@ -82,10 +105,14 @@ class PathRecorder:
         e = self.energy[-1]
         return SolutionPath(np.array(self.lam[-1:]), np.array(self.z[-1:]), np.array(self.reaction[-1:]),
                             np.array(self.iterations[-1:]), {k: np.array([v]) for k, v in e.items()},
-                            np.array(self.theta[-1:]))
+                            np.array(self.theta[-1:]), negative=np.array(self.negative[-1:], np.int64))
 
     def finish(self, completed: bool) -> SolutionPath:
+        from kiriskin.sim.stability import critical_points
+
         keys = self.energy[0].keys() if self.energy else ()
+        negative = np.array(self.negative, np.int64)
+        critical = critical_points(self.lam, negative, self.jumps, self.modes) if len(negative) else ()
         return SolutionPath(np.array(self.lam), np.array(self.z), np.array(self.reaction), np.array(self.iterations),
                             {k: np.array([e[k] for e in self.energy]) for k in keys}, np.array(self.theta),
-                            completed, self.message, tuple(self.jumps))
+                            completed, self.message, tuple(self.jumps), negative, critical)

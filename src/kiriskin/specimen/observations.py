@@ -67,7 +67,9 @@ class Observations:
     motion; ``radial_mid`` (mm) a tube's mid-section radial displacement (nan otherwise);
     ``tip_heights`` (n, nh) mm; ``fold_angles`` (n, nf) rad; ``energy`` the strain energy by
     element kind (N·mm); ``force_left`` the reaction at the held grip (nan where not measured);
-    ``jumps`` the increments reached by a jump past a limit point; ``backend`` who measured it.
+    ``jumps`` the increments reached by a jump past a limit point; ``negative`` the number of
+    negative eigenvalues of each state's tangent (0: stable; -1: unknown; ``None`` where the
+    backend does not count them, :mod:`kiriskin.sim.stability`); ``backend`` who measured it.
     """
 
     step: np.ndarray
@@ -88,6 +90,7 @@ class Observations:
     force_left: np.ndarray | None = None
     jumps: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     backend: Backend = "bar-and-hinge"
+    negative: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.force_left is None:
@@ -218,6 +221,9 @@ def table(obs: Observations, layout: str) -> tuple[list[str], np.ndarray]:
     names = sorted(o.energy)
     cols += [f"E_{k}_Nmm" for k in names]
     data += [o.energy[k] for k in names]
+    if o.negative is not None and len(o.negative) == len(o.step):
+        cols.append("negative_eigenvalues")
+        data.append(o.negative)
     return cols, np.column_stack(data)
 
 
