@@ -267,3 +267,30 @@ def test_friction_strip_reads_the_preset_file(tmp_path, capsys):
     default = predict_strip([catalogue.get("AN")]).to_dicts()[0]
     assert got["anisotropy"] == want["anisotropy"]
     assert got["anisotropy"] != default["anisotropy"]
+
+
+def test_a_simulated_curve_is_data_and_gives_back_its_fold_k(tmp_path, capsys):
+    """`simulate --csv` output is a trial calibrate reads (its displacement_mm and force_N columns): the fit
+    gives back the fold_k it was run with."""
+    csv = tmp_path / "sn.csv"
+    rc, out, err = _cli(["-q", "simulate", "SN", "--cell", "--strain", "0.05", "--fold-k", "0.011", "--csv", str(csv)],
+                        capsys)
+    assert rc == 0, err
+    rc, out, err = _cli(["-q", "calibrate", "SN", "--cell", str(csv), "--no-default", "--json"], capsys)
+    assert rc == 0, err
+    r = json.loads(out)
+    assert r["parameters"]["fold_k"] == pytest.approx(0.011, rel=1e-3)
+    assert r["ci95"] is None and r["trials"] == 1
+
+
+@pytest.mark.slow
+def test_a_shell_curve_is_data(ccx, tmp_path, capsys):
+    """`kiriskin fe --csv` output (the shell model as a measurement) is a trial calibrate reads."""
+    csv = tmp_path / "fe.csv"
+    rc, out, err = _cli(["-q", "fe", "SN", "--cell", "--mesh", "8", "--crease", "1.6", "--strain", "0.03",
+                         "--increments", "4", "--procedure", "static", "--csv", str(csv)], capsys)
+    assert rc == 0, err
+    rc, out, err = _cli(["-q", "calibrate", "SN", "--cell", str(csv), "--no-default", "--json"], capsys)
+    assert rc == 0, err
+    r = json.loads(out)
+    assert r["parameters"]["fold_k"] > 0 and r["rms_N"] >= 0 and r["evaluations"] >= 2

@@ -149,7 +149,8 @@ def run(args) -> int:
         vals.append(s)
     syn = " [SYNTHETIC data]" if data.synthetic else ""
     print(f"{c.design}, {c.layout}{syn}: {'; '.join(vals)}; RMS residual {c.rms_N:.4g} N over {len(c.grid_mm)} "
-          f"points of {c.data_N.shape[0]} trials; {c.runs} model runs, {c.seconds:.1f} s")
+          f"points of {c.data_N.shape[0]} trial{'s' if c.data_N.shape[0] != 1 else ''}; {c.runs} model runs, "
+          f"{c.seconds:.1f} s")
     for f in files:
         print(f"  wrote {f}")
     if c.at_bound:

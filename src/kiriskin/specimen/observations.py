@@ -207,10 +207,10 @@ def panel_fit(ref: np.ndarray, cur: np.ndarray, normal: np.ndarray) -> tuple[flo
 def table(obs: Observations, layout: str) -> tuple[list[str], np.ndarray]:
     """Column names and rows (n, k) of the observations of a run of a ``layout``."""
     o = obs
-    if o.backend == "calculix":
-        cols = list(CELL_COLUMNS) + ["distortion_mm"]
+    if o.backend == "calculix":  # the measured displacement last (kiriskin calibrate reads it as a test's)
+        cols = list(CELL_COLUMNS) + ["distortion_mm", "displacement_mm"]
         data = [o.step, o.force, o.stress, o.eps_x, o.eps_y, o.theta] + [o.h[:, i] for i in range(4)] + \
-            [o.distortion]
+            [o.distortion, o.displacement]
         return cols, np.column_stack(data)
     if layout == "tube":
         cols = list(TUBE_COLUMNS) + ["theta_rad", "distortion_mm"]
@@ -221,6 +221,9 @@ def table(obs: Observations, layout: str) -> tuple[list[str], np.ndarray]:
     names = sorted(o.energy)
     cols += [f"E_{k}_Nmm" for k in names]
     data += [o.energy[k] for k in names]
+    if layout != "tube":  # a cell's or sheet's measured displacement (εx · 2Lx from the reference; the grip's)
+        cols.append("displacement_mm")
+        data.append(o.displacement)
     if o.negative is not None and len(o.negative) == len(o.step):
         cols.append("negative_eigenvalues")
         data.append(o.negative)
