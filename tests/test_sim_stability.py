@@ -113,3 +113,43 @@ def test_simulate_reports_the_stability(capsys, tmp_path):
     assert all(r.split(",")[-1] == "0" for r in rows)
     rc = main(["-q", "simulate", "SN", "--cell", "--strain", "0.02", "--increments", "4"])
     assert "stability: no critical point crossed; last state stable" in capsys.readouterr().out
+
+
+#: The switched strut's load against the pinned elastica's at its midspan deflection (the truss strut's
+#: chords and shortening aside).
+ELASTICA_TOL = 0.05
+
+
+def test_branch_stable_moves_the_strut_to_its_buckled_branch(strut):
+    """With ``branch="stable"`` the strut leaves the straight (unstable) path at its bifurcation for the
+    buckled one: every state stable, a lower potential, and a load at its deflection that the pinned
+    elastica gives (an independent route: P/P_cr = (2K(p)/π)², δ/L = p/K(p), K the complete elliptic
+    integral of the first kind of modulus p)."""
+    from scipy.optimize import brentq
+    from scipy.special import ellipk
+
+    r, _ = strut
+    m, bcs = truss_strut()
+    p = Problem.build(m, bcs)
+    primary = solve_newton(p, 1.3 * r.factors[0], NEWTON.with_(increments=13))
+    stable = solve_newton(p, 1.3 * r.factors[0], NEWTON.with_(increments=13, branch="stable"))
+    assert primary.completed and stable.completed
+    assert primary.negative[-1] == 1 and np.all(stable.negative == 0)
+    (c,) = stable.critical
+    assert c["switched"] and c["kind"] == "bifurcation" and c["stable_after"] and c["negative_after"] == 1
+    assert c["potential_branch"] < c["potential_primary"]
+    lateral = lambda path: np.abs(path.z[-1][1:3 * m.n_nodes:3]).max()  # noqa: E731
+    assert lateral(primary) < 0.01 and lateral(stable) > 5.0
+    L = 40.0 + 2 * 1.0  # pin to pin
+    delta = lateral(stable) / L
+    k = brentq(lambda q: q / ellipk(q * q) - delta, 1e-6, 0.8)  # δ/L rises to its maximum near p = 0.8
+    assert stable.lam[-1] / r.factors[0] == pytest.approx((2 * ellipk(k * k) / np.pi) ** 2, rel=ELASTICA_TOL)
+
+
+def test_the_branch_option_is_checked():
+    from kiriskin.errors import DesignError
+
+    with pytest.raises(DesignError, match="^branch must satisfy"):
+        NEWTON.with_(branch="lowest")
+    rc = main(["-q", "simulate", "SN", "--cell", "--arc-length", "--branch", "stable"])
+    assert rc == 2

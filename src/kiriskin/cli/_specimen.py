@@ -138,15 +138,21 @@ def preset_of(args, specimen):
 
 
 def stepping_of(args):
-    """``--increments``, ``--arc-length`` and, for tubes, ``--snap`` (never with the arc-length method;
-    unset: the tube's model decides)."""
+    """``--increments``, ``--arc-length``, ``--branch`` (Newton: past a bifurcation, the primary or the
+    stable branch) and, for tubes, ``--snap`` (never with the arc-length method; unset: the tube's model
+    decides)."""
     from kiriskin.sim.stepping import ANALYSIS
+
+    from kiriskin.errors import DesignError
 
     arc = bool(_get(args, "arc_length"))
     snap = _get(args, "snap")
+    branch = _get(args, "branch") or "primary"
+    if arc and branch != "primary":
+        raise DesignError("--branch stable follows Newton's path (displacement control), not --arc-length")
     return ANALYSIS.with_(increments=_get(args, "increments") or ANALYSIS.increments,
                           control="arc-length" if arc else "displacement",
-                          snap=None if snap is None else bool(snap) and not arc)
+                          snap=None if snap is None else bool(snap) and not arc, branch=branch)
 
 
 #: A tube's pull when none is given (mm): the paper's 2 cm.

@@ -57,6 +57,9 @@ def register(sub) -> None:
     p.add_argument("--arc-length", action="store_true",
                    help="cell: force control with the MGDCM arc-length method; tube: the end displacement "
                         "followed with MGDCM (passes snap-backs)")
+    p.add_argument("--branch", choices=("primary", "stable"), default=None,
+                   help="past a bifurcation (a state that loses its stability): follow the primary branch "
+                        "(default) or move to the stable branch that meets it (docs/simulator.md, Stability)")
     p.add_argument("--ends", choices=("hinged", "clamped"), default="hinged",
                    help="tube: end panels hinged to rigid strips on the caps (default) or their edges clamped")
     sp = p.add_argument_group("tube as a specimen (with panels; docs/simulator.md, Tubes as specimens)")

@@ -78,14 +78,21 @@ class PathRecorder:
     stability: bool = True
     negative: list = field(default_factory=list)
     modes: dict = field(default_factory=dict)
+    switches: dict = field(default_factory=dict)  # increment -> a branch switch (kiriskin.sim.stability)
     _tangent: object = None  # the last recorded state's tangent (the critical point's "before")
 
-    def add(self, lam, ev, its) -> None:
+    def add(self, lam, ev, its, switch: dict | None = None) -> None:
+        """Record a converged state. ``switch``: the state is the stable branch a bifurcation led to
+        (:func:`kiriskin.sim.stability.switch_branch`): its record, with the primary state's ``crossing``."""
+        if switch is not None:
+            switch = dict(switch)
+            self.modes[len(self.lam)] = switch.pop("crossing")
+            self.switches[len(self.lam)] = switch
         if self.stability and ev.tangent is not None:
             from kiriskin.sim.stability import crossing
 
             n = negative_eigenvalues(self.problem, ev.tangent)
-            if self.negative and n >= 0 and self.negative[-1] >= 0 and n != self.negative[-1]:
+            if switch is None and self.negative and n >= 0 and self.negative[-1] >= 0 and n != self.negative[-1]:
                 c = crossing(self.problem, self._tangent, ev.tangent)
                 if c is not None:
                     self.modes[len(self.lam)] = c
@@ -112,7 +119,7 @@ class PathRecorder:
 
         keys = self.energy[0].keys() if self.energy else ()
         negative = np.array(self.negative, np.int64)
-        critical = critical_points(self.lam, negative, self.jumps, self.modes) if len(negative) else ()
+        critical = critical_points(self.lam, negative, self.jumps, self.modes, self.switches) if len(negative) else ()
         return SolutionPath(np.array(self.lam), np.array(self.z), np.array(self.reaction), np.array(self.iterations),
                             {k: np.array([e[k] for e in self.energy]) for k in keys}, np.array(self.theta),
                             completed, self.message, tuple(self.jumps), negative, critical)

@@ -100,7 +100,9 @@ def crossing(problem, before, after) -> dict | None:
     full = problem.dofs.T @ v
     nu = 3 * problem.dofs.n_nodes
     node = int(np.argmax(np.linalg.norm(full[:nu].reshape(-1, 3), axis=1))) if nu else -1
-    return {"eigenvalue": mu_b, "eigenvalue_before": mu_a, "mode": full / np.max(np.abs(full)), "mode_node": node}
+    scale = np.max(np.abs(full))
+    return {"eigenvalue": mu_b, "eigenvalue_before": mu_a, "mode": full / scale, "mode_node": node,
+            "mode_free": v / scale}
 
 
 def _turns(lam: np.ndarray, i: int) -> bool:
@@ -121,7 +123,48 @@ def _turning_value(lam: np.ndarray, i: int) -> float:
     return float(lam[best]) if best is not None else float("nan")
 
 
-def critical_points(lam, negative, jumps=(), modes: dict | None = None) -> tuple[dict, ...]:
+#: A branch switch's push along the critical mode, as fractions of the model's largest extent (tried in
+#: turn until one relaxes onto a stable state away from the primary one).
+SWITCH_AMPLITUDES: tuple[float, ...] = (1e-3, 1e-2)
+#: A relaxed state this close to the primary one (of the push) is the primary branch again.
+SWITCH_RETURN: float = 0.1
+
+
+def switch_branch(problem, q: np.ndarray, lam: float, ev, mode_free: np.ndarray, *, tol, floors):
+    """The stable equilibrium at ``lam`` on the branch that meets the unstable state ``(q, ev)`` along
+    ``mode_free`` (the critical mode, free dofs, largest full component 1): ``q`` pushed both ways by each
+    of :data:`SWITCH_AMPLITUDES` × the model's extent and relaxed by descent on the potential
+    (:func:`kiriskin.sim.equilibrium.relax`, positive definite steps); of the stable states that did not
+    return to the primary one, the one of lowest potential (the + push first on a tie). Returns
+    ``(q, evaluation, iterations, potential_primary, potential_branch)`` or ``None``."""
+    from kiriskin.sim.equilibrium import potential, relax
+    from kiriskin.sim.problem import SolverError
+
+    m = problem.model
+    size = float(np.max(np.ptp(m.nodes, axis=0))) if len(m.nodes) else 1.0
+    pi0 = potential(problem, ev)
+    for a in SWITCH_AMPLITUDES:
+        found = []
+        for sign in (1.0, -1.0):
+            push = sign * a * size * mode_free
+            try:
+                q1, ev1, its = relax(problem, q + push, lam, tol=tol, floors=floors, definite=True)
+            except SolverError:
+                continue
+            if np.linalg.norm(q1 - q) < SWITCH_RETURN * np.linalg.norm(push):
+                continue
+            if negative_eigenvalues(problem, ev1.tangent) != 0:
+                continue
+            found.append((potential(problem, ev1), q1, ev1, its))
+        if found:
+            pi, q1, ev1, its = min(found, key=lambda f: f[0])
+            if pi < pi0:
+                return q1, ev1, its, pi0, pi
+    return None
+
+
+def critical_points(lam, negative, jumps=(), modes: dict | None = None,
+                    switches: dict | None = None) -> tuple[dict, ...]:
     """The critical points of a path: one record per increment ``i`` whose count of negative eigenvalues
     differs from increment ``i - 1``'s (both known): ``increment``, ``load_factor`` (λ at ``i - 1`` and
     ``i``: the point lies between), ``kind`` (:data:`KINDS`), ``negative_before``, ``negative_after``,
@@ -129,6 +172,9 @@ def critical_points(lam, negative, jumps=(), modes: dict | None = None) -> tuple
     interpolated linearly between the two states, vanishes; a limit point's, λ at the increment where
     it turns, a bound of the turn's value); with ``modes`` (increment → :func:`crossing`) its
     ``eigenvalue``, ``eigenvalue_before``, ``mode`` (full dofs, largest component 1) and ``mode_node``.
+    ``switches`` (increment → record of the switch, ``solve_newton(..., branch="stable")``): the
+    bifurcations where the path moved to the stable branch; their ``switched`` is True, ``negative_after``
+    the primary state's count, and they carry the two states' potentials.
 
     >>> [c["kind"] for c in critical_points([0.0, 0.5, 1.0, 1.5], [0, 0, 1, 1])]
     ['bifurcation']
@@ -136,10 +182,14 @@ def critical_points(lam, negative, jumps=(), modes: dict | None = None) -> tuple
     ['limit']
     """
     lam = np.asarray(lam, float)
-    neg = np.asarray(negative, int)
+    neg = np.asarray(negative, int).copy()
+    switches = switches or {}
     out = []
     for i in range(1, len(neg)):
         a, b = int(neg[i - 1]), int(neg[i])
+        sw = switches.get(i)
+        if sw is not None:
+            b = int(sw["negative_primary"])
         if a < 0 or b < 0 or a == b:
             continue
         kind = "jump" if i in set(jumps) else ("limit" if _turns(lam, i) else "bifurcation")
@@ -152,7 +202,11 @@ def critical_points(lam, negative, jumps=(), modes: dict | None = None) -> tuple
             s = c["eigenvalue_before"] / (c["eigenvalue_before"] - c["eigenvalue"])
             rec["estimate"] = float(lam[i - 1] + s * (lam[i] - lam[i - 1]))
         if c is not None:
-            rec.update(c)
+            rec.update({k: v for k, v in c.items() if k != "mode_free"})
+        rec["switched"] = sw is not None
+        if sw is not None:
+            rec.update(kind="bifurcation", stable_after=int(neg[i]) == 0, potential_primary=sw["potential_primary"],
+                       potential_branch=sw["potential_branch"])
         out.append(rec)
     return tuple(out)
 

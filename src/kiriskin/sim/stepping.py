@@ -27,6 +27,8 @@ from typing import Literal
 from kiriskin.errors import bad_value
 from kiriskin.sim.equilibrium import Tolerances
 
+#: The ``branch`` choices: which branch Newton follows past a bifurcation.
+BRANCHES: tuple[str, ...] = ("primary", "stable")
 #: The ``jump`` choices: how a snap's end state is found (:func:`kiriskin.sim.newton.solve_newton`).
 JUMPS: tuple[str, ...] = ("relax", "relax-definite", "arc-length")
 #: The ``damping`` choices of the contact driver's quasi-static Newton steps.
@@ -67,6 +69,11 @@ class Stepping:
         fails, damped ones from the same state.
     ``max_move`` : the contact driver: largest nodal move (mm) of a quasi-static increment before it
         counts as a jump and is cut (``None``: its default, a fraction of the median bar length).
+    ``branch`` : Newton only. Past a bifurcation (a state with more negative eigenvalues than the last,
+        :mod:`kiriskin.sim.stability`), ``"primary"`` follows the primary branch on; ``"stable"`` moves to
+        the stable branch that meets it: the state pushed along the critical mode, both ways, and relaxed
+        by descent on the potential at the same load factor, the stable one of lower potential kept
+        (:func:`kiriskin.sim.newton.solve_newton`).
     """
 
     increments: int = 20
@@ -82,6 +89,7 @@ class Stepping:
     give_up: bool | None = None
     damping: Literal["cycles", "off", "retry"] = "cycles"
     max_move: float | None = None
+    branch: Literal["primary", "stable"] = "primary"
 
     def __post_init__(self) -> None:
         _count("increments", self.increments, 1)
@@ -105,6 +113,8 @@ class Stepping:
             raise bad_value("damping", " or ".join(map(repr, DAMPINGS)), self.damping)
         if self.max_move is not None and not (isinstance(self.max_move, (int, float)) and self.max_move > 0):
             raise bad_value("max_move", "max_move > 0 (mm) or None", self.max_move)
+        if self.branch not in BRANCHES:
+            raise bad_value("branch", " or ".join(map(repr, BRANCHES)), self.branch)
 
     def with_(self, **changes) -> "Stepping":
         """A copy with some fields changed (validated again)."""
