@@ -8,7 +8,7 @@ import pytest
 
 from kiriskin.errors import KiriskinError
 from kiriskin.sim.bc import NodalLoad, Support
-from kiriskin.sim.contact import CONTACT, Contact, Dynamics, Inertia, Plane, Step, run_steps
+from kiriskin.sim.contact import CONTACT, Contact, Dynamics, Inertia, Plane, Step, run_branches, run_steps
 from kiriskin.sim.laws import linear
 from kiriskin.sim.model import Model
 from kiriskin.sim.imperfection import Shape
@@ -159,6 +159,27 @@ def test_a_node_that_keeps_sliding_stays_on_kinetic_friction():
     assert np.allclose(T[after:], muk * N_LOAD, rtol=MU_TOL)
     saw = run_steps(m, bcs, steps, contact=plane_contact(mus, muk))
     assert len(saw.slip_events) > 10
+
+
+def test_branches_from_one_trunk_are_the_runs_of_trunk_plus_branch():
+    """``run_branches`` solves the trunk once and each branch from its end: every history is the one of
+    ``run_steps(trunk + branch)``, to the last bit (the records, the slip events, the step numbers)."""
+    m, bcs = block()
+    c = plane_contact(0.4, 0.3, kinetic_persists=True)
+    trunk = [Step(increments=2), Step(move=[(1, "x", 0.1)], increments=4)]
+    branches = [[Step(move=[(1, "x", 0.6)], increments=12)], [Step(move=[(1, "x", -0.6)], increments=12)], []]
+    got = run_branches(m, bcs, trunk, branches, contact=c)
+    assert len(got) == len(branches)
+    for h, b in zip(got, branches):
+        ref = run_steps(m, bcs, trunk + b, contact=c)
+        assert h.completed and h.n == ref.n
+        for key in ("step", "increment", "time", "z", "reactions", "normal_N", "tangential_N", "node_force",
+                    "surface_offset", "dissipation", "iterations"):
+            assert np.array_equal(getattr(h, key), getattr(ref, key)), key
+        assert [s.tolist() for s in h.sliding] == [s.tolist() for s in ref.sliding]
+        assert [(t, d, n.tolist()) for t, d, n in h.slip_events] == [(t, d, n.tolist()) for t, d, n in ref.slip_events]
+    with pytest.raises(KiriskinError, match="branches"):  # a branch may move only the trunk's moved dofs
+        run_branches(m, bcs, trunk, [[Step(move=[(0, "x", 0.1)])]], contact=c)
 
 
 def test_kinetic_persistence_is_the_overdamped_limit_of_a_slow_drive():

@@ -345,7 +345,7 @@ def _contact(setup: StripSetup, strip: Strip):
 
 def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool = False,
            slide: tuple[float, float] = SLIDES[0]) -> dict:
-    from kiriskin.sim.contact import CONTACT, Batch, Inertia, Step, run_steps
+    from kiriskin.sim.contact import CONTACT, Batch, Inertia, Step, run_branches
     from kiriskin.sim.equilibrium import Tolerances
 
     cells = [opened_cell(d, t, preset=preset) for d, t in zip(designs, thetas)]
@@ -369,11 +369,12 @@ def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool 
     _QUIET.on = True
     try:
         # Newton starts each increment from the last state: the stick predictor would drag the sliding
-        # nodes along with the foam (the same answer, measured, at four times the iterations)
-        runs = [run_steps(strip.model, strip.bcs, [press, Step(surface_move=(-sign * slide_mm, 0.0, 0.0),
-                                                                increments=n_slide, predictor=False)],
-                          contact=contact, stepping=stepping, inertia=Inertia(crossing=None), batch=batch)
-                for sign in (1.0, -1.0)]
+        # nodes along with the foam (the same answer, measured, at four times the iterations); the press
+        # is solved once, both slides run from its end (the same histories as two runs of press + slide)
+        runs = run_branches(strip.model, strip.bcs, [press],
+                            [[Step(surface_move=(-sign * slide_mm, 0.0, 0.0), increments=n_slide, predictor=False)]
+                             for sign in (1.0, -1.0)],
+                            contact=contact, stepping=stepping, inertia=Inertia(crossing=None), batch=batch)
     finally:
         _QUIET.on = False
     for h in runs:

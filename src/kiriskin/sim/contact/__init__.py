@@ -8,10 +8,12 @@ One module per concept::
     law          Contact parameters; penalty / augmented Lagrangian normal contact, Coulomb
                  friction by return mapping, consistent (unsymmetric) tangent
     dynamics     HHT-α parameters, lumped mass, the dynamic crossing of instabilities
-    driver       Step, run_steps (its Stepping CONTACT, Inertia, Batch), ContactHistory, slip events
+    driver       Step, run_steps and run_branches (its Stepping CONTACT, Inertia, Batch), ContactHistory,
+                 slip events
 """
 
-from kiriskin.sim.contact.driver import CONTACT, Batch, ContactHistory, Inertia, Step, run_steps, slip_events
+from kiriskin.sim.contact.driver import (CONTACT, Batch, ContactHistory, Inertia, Step, run_branches, run_steps,
+                                        slip_events)
 from kiriskin.sim.contact.dynamics import Crossing, Dynamics, lumped_mass
 from kiriskin.sim.contact.foundation import CrushableFoam, Foundation, TabulatedFoam, Winkler, tributary_area
 from kiriskin.sim.contact.law import Contact, ContactState, respond
@@ -19,5 +21,5 @@ from kiriskin.sim.contact.surfaces import Plane, RandomProfile, RoughPlane, Sinu
 
 __all__ = ["Plane", "RoughPlane", "SinusoidalProfile", "RandomProfile", "Winkler", "CrushableFoam", "TabulatedFoam",
            "Foundation", "Contact", "Step",
-           "run_steps", "ContactHistory", "Dynamics", "Crossing", "lumped_mass", "tributary_area",
+           "run_steps", "run_branches", "ContactHistory", "Dynamics", "Crossing", "lumped_mass", "tributary_area",
            "ContactState", "respond", "slip_events", "Inertia", "Batch", "CONTACT"]

@@ -679,6 +679,21 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
     -------
     ContactHistory (``completed = False`` and a ``message`` if the run stopped early).
     """
+    return run_branches(model, bcs, steps, [()], contact=contact, z0=z0, progress=progress, stepping=stepping,
+                        inertia=inertia, batch=batch)[0]
+
+
+def run_branches(model, bcs: Sequence[object], trunk: Sequence[Step], branches: Sequence[Sequence[Step]], *,
+                 contact: Contact | None = None, z0: np.ndarray | None = None, progress: Callable | None = None,
+                 stepping: Stepping = CONTACT, inertia: Inertia = Inertia(),
+                 batch: Batch | None = None) -> list[ContactHistory]:
+    """The histories of ``run_steps(model, bcs, trunk + branch)`` for every branch (a list of steps) of
+    ``branches``, with the system set up once and the trunk solved once: each branch runs from a copy of
+    the trunk's end (its state, records, dropped blocks), so its history is the same as that run's. A
+    branch moves only dofs that the trunk moves (a ``Step.move`` of 0 in the trunk holds a dof that a
+    branch moves), as the system's prescribed dofs are the trunk's. Parameters as :func:`run_steps`;
+    ``progress`` is called with the history of the trunk, then of the branch being run.
+    """
     if not isinstance(stepping, Stepping):
         raise bad_value("stepping", "a kiriskin.sim.stepping.Stepping", stepping)
     if not isinstance(inertia, Inertia):
@@ -687,12 +702,18 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
     crossing, density, thickness, mass = inertia.crossing, inertia.density, inertia.thickness, inertia.mass
     blocks = None if batch is None else batch.blocks
     damp_cycles = {"cycles": True, "off": False, "retry": "retry"}[stepping.damping]
-    steps = list(steps)
+    steps = _steps(trunk, "steps")
     if not steps:
         raise bad_value("steps", "at least one Step", steps)
-    for i, s in enumerate(steps):
-        if not isinstance(s, Step):
-            raise bad_value(f"steps[{i}]", "a Step", s)
+    forks = [_steps(b, f"branches[{i}]") for i, b in enumerate(branches)]
+    if not forks:
+        raise bad_value("branches", "at least one list of steps", branches)
+    held = {(n, a) for s in steps for n, a, _ in s.move}
+    for i, b in enumerate(forks):
+        extra = {(n, a) for s in b for n, a, _ in s.move} - held
+        if extra:
+            raise bad_value(f"branches[{i}]", "moves of dofs the trunk moves (a move of 0 there holds one)",
+                            sorted(extra)[0])
     sy = _System(model, bcs, steps, contact, z0, blocks)
     sy.damp_mode = damp_cycles
     sy.damp_cycles = damp_cycles is True
@@ -733,7 +754,74 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
         cur = _commit(sy, cur, ev, at_rest=True)
     _record(sy, hist, cur, 0, 0, its, res, False)
     t_step0 = 0.0
-    for si, s in enumerate(steps):
+    cur, t_step0 = _advance(sy, hist, cur, steps, 0, t_step0, tol=tol, max_iter=max_iter, max_cuts=max_cuts,
+                            crossing=crossing, get_mass=get_mass, progress=progress)
+    out = []
+    fork = _Fork(sy, hist, cur) if len(forks) > 1 else None
+    for b in forks:
+        if fork is not None:
+            hist, cur = fork.start(sy)
+        if hist.completed:
+            cur, _ = _advance(sy, hist, cur, b, len(steps), t_step0, tol=tol, max_iter=max_iter, max_cuts=max_cuts,
+                              crossing=crossing, get_mass=get_mass, progress=progress)
+        hist.dropped_blocks = (np.flatnonzero(sy.dropped) if sy.dof_block is not None
+                               else np.zeros(0, np.int64))
+        out.append(hist.finish(None))
+    return out
+
+
+def _steps(steps, name: str) -> list:
+    """``steps`` as a list, each checked to be a :class:`Step` (``name`` in the error)."""
+    steps = list(steps)
+    for i, s in enumerate(steps):
+        if not isinstance(s, Step):
+            raise bad_value(f"{name}[{i}]", "a Step", s)
+    return steps
+
+
+class _Fork:
+    """The end of a trunk (:func:`run_branches`): copies of its cursor, history and of the system's
+    mutable parts (the dropped blocks, the damping mode, the rough surface's height memo), from
+    which every branch starts afresh."""
+
+    def __init__(self, sy, hist: ContactHistory, cur: _Cursor):
+        self.hist, self.cur = _copy_history(hist), _copy_cursor(cur)
+        self.dropped, self.damp_cycles = sy.dropped.copy(), sy.damp_cycles
+        self.heights = _copy_memo(sy.setup.heights) if sy.setup is not None else None
+
+    def start(self, sy) -> tuple[ContactHistory, _Cursor]:
+        """The trunk's end for one branch: its own history and cursor; the system reset to the trunk's end."""
+        sy.dropped[:] = self.dropped
+        sy.damp_cycles = self.damp_cycles
+        if sy.setup is not None:
+            sy.setup.heights.clear()
+            sy.setup.heights.update(_copy_memo(self.heights))
+        return _copy_history(self.hist), _copy_cursor(self.cur)
+
+
+def _copy_memo(memo: dict) -> dict:
+    return {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in memo.items()}
+
+
+def _copy_history(hist: ContactHistory) -> ContactHistory:
+    """A history whose record lists are its own (the records themselves are never changed)."""
+    return replace(hist, **{f.name: list(getattr(hist, f.name)) for f in fields(hist)
+                            if isinstance(getattr(hist, f.name), list)})
+
+
+def _copy_cursor(cur: _Cursor) -> _Cursor:
+    """A cursor whose arrays and contact state are its own (its evaluation is shared: never changed)."""
+    st = cur.state
+    state = None if st is None else ContactState(st.anchor.copy(), st.sliding.copy(), st.lam.copy())
+    return replace(cur, q=cur.q.copy(), zp=cur.zp.copy(), off=np.array(cur.off, float), state=state,
+                   v=cur.v.copy(), a=cur.a.copy(), ev_res=list(cur.ev_res))
+
+
+def _advance(sy, hist: ContactHistory, cur: _Cursor, steps, first: int, t_step0: float, *, tol, max_iter,
+             max_cuts, crossing, get_mass, progress) -> tuple[_Cursor, float]:
+    """Run ``steps`` (numbered from ``first``) from ``cur``, recording into ``hist``: the cursor and the
+    time reached (``hist.completed`` is False if a step stopped)."""
+    for si, s in enumerate(steps, start=first):
         if sy.setup is not None and sy.setup.contact.kinetic_persists and cur.state is not None:
             # a step changes the motion (a stroke's reversal, the approach's end): the sliding stops
             cur.state = _at_rest(cur.state)
@@ -803,8 +891,7 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
             log.warning(hist.message)
             break
         t_step0 += duration
-    hist.dropped_blocks = np.flatnonzero(sy.dropped) if sy.dof_block is not None else np.zeros(0, np.int64)
-    return hist.finish(None)
+    return cur, t_step0
 
 
 #: The attempts of an increment with ``damping="retry"``, in order: damped Newton steps or not,
