@@ -200,3 +200,40 @@ def test_contact_blocks_scattered_into_the_tangent_equal_the_sparse_product(anch
     ref = sy.problem.reduced.matrix(ev.kb, ev.kh) + sy._contact_matrix(ev.contact)
     scale = abs(ref).max()
     assert abs(ev.K - ref).max() <= 1e-14 * scale
+
+
+def test_contact_scatter_found_point_by_point_is_the_one_of_all_points():
+    """The scatter of the contact blocks is found for a point when it is first active: the same
+    contributions, in the same order, as found for all points at once; and a pattern that lacks
+    one contribution's entry is found out before any point is active (the sparse product's route)."""
+    from types import SimpleNamespace
+
+    import scipy.sparse as sp
+
+    from kiriskin import catalogue
+    from kiriskin.friction.strip import StripSetup, _contact, opened_cell, stack
+    from kiriskin.sim.contact import driver as D
+
+    strip = stack([opened_cell(catalogue.get("AP"), 0.3)])
+    contact, _ = _contact(StripSetup(), strip)
+    sy = D._System(strip.model, strip.bcs, [D.Step()], contact, None, None)
+    red = sy.problem.reduced
+    sc = D._ContactScatter.build(sy.Tc, red)
+    n = sc.Tc.shape[1]
+    keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(red.indptr)) * n + red.indices
+    node, entry, w, pos = D._contact_scatter(sc.Tc, keys)  # all points at once
+    rng = np.random.default_rng(0)
+    for pts in (np.sort(rng.choice(sy.setup.n, 50, replace=False)), np.arange(0, sy.setup.n, 7)):
+        at, e, ww, p = sc.of(pts)
+        sel = np.isin(node, pts)
+        assert np.array_equal(pts[at], node[sel]) and np.array_equal(e, entry[sel])
+        assert np.array_equal(ww, w[sel]) and np.array_equal(p, pos[sel])
+    # drop one entry that a contribution needs: no scatter (found before any point is active)
+    col = np.searchsorted(red.indptr, pos[len(pos) // 2], side="right") - 1
+    row = red.indices[pos[len(pos) // 2]]
+    K = sp.csc_matrix((np.ones(red.nnz), red.indices, red.indptr), shape=(n, n))
+    K[row, col] = 0.0
+    K.eliminate_zeros()
+    K.sort_indices()
+    assert K.nnz == red.nnz - 1
+    assert D._ContactScatter.build(sy.Tc, SimpleNamespace(indptr=K.indptr, indices=K.indices)) is None

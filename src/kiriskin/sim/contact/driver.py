@@ -328,9 +328,7 @@ class _System:
                 self.Tc = sp.csr_matrix(self.Tu[cd])
             else:  # facet points: their dofs interpolate the nodes'
                 self.Tc = sp.csr_matrix(sp.kron(self.setup.W, sp.identity(3, format="csr")) @ self.Tu)
-            self.contact_scatter = _contact_scatter(self.Tc, self.problem.reduced)
-            if self.contact_scatter is not None:  # where each contact point's entries start (sorted by point)
-                self.scatter_ptr = np.searchsorted(self.contact_scatter[0], np.arange(self.setup.n + 1))
+            self.contact_scatter = _ContactScatter.build(self.Tc, self.problem.reduced)
         self.floors = None
         # independent blocks (unconnected models solved together): the step limit acts per block
         self.dof_block = None
@@ -414,15 +412,9 @@ class _System:
         if tangent:
             K = self.problem.reduced.matrix(kb, kh)
             if unsym and self.contact_scatter is not None:  # into K's own pattern: one bincount
-                node, entry, w, pos = self.contact_scatter
-                Kc = np.zeros((len(resp.active), 9))
-                Kc[resp.active] = resp.K.reshape(-1, 9)
-                # the entries of the active points only (each point's entries are one run of the arrays)
-                ptr = self.scatter_ptr
-                ia = np.flatnonzero(resp.active)
-                cnt = ptr[ia + 1] - ptr[ia]
-                sel = np.repeat(ptr[ia], cnt) + (np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt))
-                K.data += np.bincount(pos[sel], weights=w[sel] * Kc[node[sel], entry[sel]], minlength=K.nnz)
+                # the entries of the active points only, point after point
+                at, entry, w, pos = self.contact_scatter.of(np.flatnonzero(resp.active))
+                K.data += np.bincount(pos, weights=w * resp.K.reshape(-1, 9)[at, entry], minlength=K.nnz)
             elif unsym:
                 K = K + self._contact_matrix(resp)
         scale = max(float(np.linalg.norm(el.force)), float(np.linalg.norm(ext)), float(np.linalg.norm(fc)))
@@ -431,7 +423,7 @@ class _System:
     def _contact_matrix(self, resp) -> sp.csc_matrix:
         """``Tᵀ K_c T`` of the active contact nodes (their 3 × 3 blocks), as a sparse product (the
         route when the contact blocks fall outside the tangent's pattern, and the tests' reference
-        of :func:`_contact_scatter`)."""
+        of :class:`_ContactScatter`)."""
         ia = np.flatnonzero(resp.active)
         na = len(ia)
         r = 3 * np.arange(na)[:, None] + np.arange(3)
@@ -462,13 +454,67 @@ class _System:
         return r[self.constrained]
 
 
-def _contact_scatter(Tc: sp.csr_matrix, reduced) -> tuple | None:
-    """Where the 3 × 3 contact blocks go in the reduced tangent: for every contribution
-    ``w K_c[node][entry]`` to ``Tᵀ K_c T``, its ``(node, entry, w, position)`` in the CSC data of
-    the reduced pattern (``Tc``: the rows of ``T_u`` of the contact nodes' dofs). ``None`` when a
-    contribution falls outside the pattern (then the tangent takes the sparse product)."""
-    Tc = sp.csr_matrix(Tc)
-    Tc.sort_indices()
+class _ContactScatter:
+    """Where the contact points' 3 × 3 blocks go in the reduced tangent: for every contribution
+    ``w K_c[point][entry]`` to ``Tᵀ K_c T``, its ``(entry, w, position)`` in the CSC data of the
+    reduced pattern (``Tc``: the rows of ``T_u`` of the contact points' dofs, sorted), each point's
+    contributions in one run. A point's are found the first time it is active and kept: few of a
+    skin's facet points ever touch the foam (0.4 % of a strip's)."""
+
+    def __init__(self, Tc: sp.csr_matrix, keys: np.ndarray):
+        self.Tc = Tc
+        self.keys = keys  # column-major keys col·n + row of the reduced pattern (sorted)
+        n = Tc.shape[0] // 3
+        self.start = np.full(n, -1, np.int64)  # where a point's run starts (-1: not found yet)
+        self.count = np.zeros(n, np.int64)
+        self.entry, self.w, self.pos = np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64)
+
+    @classmethod
+    def build(cls, Tc: sp.spmatrix, reduced) -> "_ContactScatter | None":
+        """The scatter of ``Tc`` into ``reduced``'s pattern, or ``None`` when some contribution falls
+        outside it (then the tangent takes the sparse product)."""
+        Tc = sp.csr_matrix(Tc)
+        Tc.sort_indices()
+        n = Tc.shape[1]
+        indptr, indices = np.asarray(reduced.indptr, np.int64), np.asarray(reduced.indices, np.int64)
+        # a point's contributions fill S × S, S the columns of its three rows of Tc: all are in the
+        # pattern iff it holds the pattern of Σ 1_S 1_Sᵀ over the points (positive sums: no cancellation)
+        P = sp.csr_matrix((np.ones(Tc.nnz), Tc.indices, Tc.indptr[::3]), shape=(Tc.shape[0] // 3, n))
+        pattern = sp.csc_matrix((np.ones(len(indices)), indices, indptr), shape=(n, n))
+        if (sp.csc_matrix(P.T @ P) + pattern).nnz != pattern.nnz:
+            return None
+        keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr)) * n + indices
+        return cls(Tc, keys)
+
+    def of(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(at, entry, w, pos)`` of the contributions of ``points`` (ascending), point after point:
+        ``at`` the point's place in ``points``."""
+        new = points[self.start[points] < 0]
+        if len(new):
+            self._add(new)
+        cnt = self.count[points]
+        sel = _runs(self.start[points], cnt)
+        return np.repeat(np.arange(len(points)), cnt), self.entry[sel], self.w[sel], self.pos[sel]
+
+    def _add(self, points: np.ndarray) -> None:
+        node, entry, w, pos = _contact_scatter(self.Tc[(3 * points[:, None] + np.arange(3)).ravel()], self.keys)
+        cnt = np.bincount(node, minlength=len(points))
+        self.start[points] = len(self.entry) + np.cumsum(cnt) - cnt
+        self.count[points] = cnt
+        self.entry = np.concatenate([self.entry, entry])
+        self.w = np.concatenate([self.w, w])
+        self.pos = np.concatenate([self.pos, pos])
+
+
+def _runs(start: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """The indices of the runs ``start[i] .. start[i] + count[i] - 1``, one after the other."""
+    return np.repeat(start, count) + (np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count))
+
+
+def _contact_scatter(Tc: sp.csr_matrix, keys: np.ndarray) -> tuple:
+    """For every contribution ``w K_c[point][entry]`` of the points of ``Tc`` (sorted CSR, three rows per
+    point) to ``Tᵀ K_c T``, its ``(point, entry, w, position)``: the position in the CSC data of the
+    pattern whose column-major ``keys`` are given (every contribution is in it: :class:`_ContactScatter`)."""
     nc = Tc.shape[0] // 3
     node = np.repeat(np.arange(nc), 9)
     entry = np.tile(np.arange(9), nc)
@@ -482,14 +528,9 @@ def _contact_scatter(Tc: sp.csr_matrix, reduced) -> tuple | None:
     b = Tc.indptr[c[src]] + local % rl[c[src]]
     row, col = Tc.indices[a], Tc.indices[b]
     w = Tc.data[a] * Tc.data[b]
-    # position of (row, col) in the CSC pattern, whose column-major keys col·n + row are sorted
     n = Tc.shape[1]
-    indptr, indices = np.asarray(reduced.indptr, np.int64), np.asarray(reduced.indices, np.int64)
-    keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr)) * n + indices
-    want = col.astype(np.int64) * n + row
-    pos = np.minimum(np.searchsorted(keys, want), max(len(keys) - 1, 0))
-    if len(want) and (not len(keys) or np.any(keys[pos] != want)):
-        return None
+    # position of (row, col) in the CSC pattern, whose column-major keys col·n + row are sorted
+    pos = np.searchsorted(keys, col.astype(np.int64) * n + row)
     return node[src], entry[src], w, pos
 
 
