@@ -224,9 +224,9 @@ def test_contact_scatter_found_point_by_point_is_the_one_of_all_points():
     node, entry, w, pos = D._contact_scatter(sc.Tc, keys)  # all points at once
     rng = np.random.default_rng(0)
     for pts in (np.sort(rng.choice(sy.setup.n, 50, replace=False)), np.arange(0, sy.setup.n, 7)):
-        at, e, ww, p = sc.of(pts)
+        at, ww, p = sc.of(pts)
         sel = np.isin(node, pts)
-        assert np.array_equal(pts[at], node[sel]) and np.array_equal(e, entry[sel])
+        assert np.array_equal(pts[at // 9], node[sel]) and np.array_equal(at % 9, entry[sel])
         assert np.array_equal(ww, w[sel]) and np.array_equal(p, pos[sel])
     # drop one entry that a contribution needs: no scatter (found before any point is active)
     col = np.searchsorted(red.indptr, pos[len(pos) // 2], side="right") - 1

@@ -413,8 +413,8 @@ class _System:
             K = self.problem.reduced.matrix(kb, kh)
             if unsym and self.contact_scatter is not None:  # into K's own pattern: one bincount
                 # the entries of the active points only, point after point
-                at, entry, w, pos = self.contact_scatter.of(np.flatnonzero(resp.active))
-                K.data += np.bincount(pos, weights=w * resp.K.reshape(-1, 9)[at, entry], minlength=K.nnz)
+                at, w, pos = self.contact_scatter.of(np.flatnonzero(resp.active))
+                K.data += np.bincount(pos, weights=w * resp.K.reshape(-1)[at], minlength=K.nnz)
             elif unsym:
                 K = K + self._contact_matrix(resp)
         scale = max(float(np.linalg.norm(el.force)), float(np.linalg.norm(ext)), float(np.linalg.norm(fc)))
@@ -468,6 +468,7 @@ class _ContactScatter:
         self.start = np.full(n, -1, np.int64)  # where a point's run starts (-1: not found yet)
         self.count = np.zeros(n, np.int64)
         self.entry, self.w, self.pos = np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64)
+        self.last = None  # (points, the answer of of(points))
 
     @classmethod
     def build(cls, Tc: sp.spmatrix, reduced) -> "_ContactScatter | None":
@@ -486,15 +487,20 @@ class _ContactScatter:
         keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr)) * n + indices
         return cls(Tc, keys)
 
-    def of(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(at, entry, w, pos)`` of the contributions of ``points`` (ascending), point after point:
-        ``at`` the point's place in ``points``."""
+    def of(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(at, w, pos)`` of the contributions of ``points`` (ascending), point after point: ``at``
+        the entry's place in the blocks ``(len(points), 3, 3)`` of those points, flattened. The last
+        answer is kept: Newton's iterates often share their active set."""
+        if self.last is not None and np.array_equal(points, self.last[0]):
+            return self.last[1]
         new = points[self.start[points] < 0]
         if len(new):
             self._add(new)
         cnt = self.count[points]
         sel = _runs(self.start[points], cnt)
-        return np.repeat(np.arange(len(points)), cnt), self.entry[sel], self.w[sel], self.pos[sel]
+        out = 9 * np.repeat(np.arange(len(points)), cnt) + self.entry[sel], self.w[sel], self.pos[sel]
+        self.last = (points.copy(), out)
+        return out
 
     def _add(self, points: np.ndarray) -> None:
         node, entry, w, pos = _contact_scatter(self.Tc[(3 * points[:, None] + np.arange(3)).ravel()], self.keys)
