@@ -343,12 +343,13 @@ def _contact(setup: StripSetup, strip: Strip):
     return contact, contact.setup(strip.model)
 
 
-def _batch(designs, thetas, setup: StripSetup, preset: Preset, *, careful: bool = False,
+def _batch(cells: Sequence[OpenedCell], setup: StripSetup, *, careful: bool = False,
            slide: tuple[float, float] = SLIDES[0]) -> dict:
+    """The up and down drag of ``cells`` as the blocks of one model (:func:`stack`): the result
+    arrays of :class:`StripResult` per cell, and which cells the batch dropped."""
     from kiriskin.sim.contact import CONTACT, Batch, Inertia, Step, run_branches
     from kiriskin.sim.equilibrium import Tolerances
 
-    cells = [opened_cell(d, t, preset=preset) for d, t in zip(designs, thetas)]
     strip = stack(cells)
     contact, cs = _contact(setup, strip)
     # each direction is its own run from the same pressed state: the foam is pressed in, then slides
@@ -489,17 +490,24 @@ def predict_strip(designs: Sequence[Design], setup: StripSetup = StripSetup(), *
     res["touch_down"] = np.full((n, 5), np.nan)
     idx = np.flatnonzero(ok)
     done = 0
+    cells = {}  # the opened cell of each design, built once (a design may run in several batches)
+
+    def cells_of(sel: np.ndarray) -> list:
+        for i in sel:
+            if i not in cells:
+                cells[i] = opened_cell(designs[i], theta[i], preset=preset)
+        return [cells[i] for i in sel]
 
     def run(sel: np.ndarray, level: int = 0) -> None:
         # a batch is one Newton solve: if one design cannot follow, halve the batch (a design that
         # fails alone gets NaN and a warning); designs not steady on this slide take the next one
         slide = SLIDES[level]
         try:
-            r, dropped = _batch([designs[i] for i in sel], theta[sel], setup, preset, slide=slide)
+            r, dropped = _batch(cells_of(sel), setup, slide=slide)
         except (AnalysisError, ArithmeticError):
             if len(sel) == 1:  # alone, once more with the careful settings, then give up
                 try:
-                    r, dropped = _batch([designs[sel[0]]], theta[sel], setup, preset, careful=True, slide=slide)
+                    r, dropped = _batch(cells_of(sel), setup, careful=True, slide=slide)
                 except (AnalysisError, ArithmeticError) as exc2:
                     log.warning("strip drag of %s failed: %s", designs[sel[0]].label(), exc2)
                     return
