@@ -90,6 +90,19 @@ def _triangles(model):
     return np.array(tris, np.int64).reshape(-1, 3), np.array(owner, np.int64)
 
 
+def _unique_rows(keys: np.ndarray, radix: tuple[int, ...]):
+    """``np.unique(keys, axis=0, return_index=True, return_inverse=True)`` of rows of integers with
+    ``0 <= keys[:, j] < radix[j]``, by one integer per row (its mixed-radix number: the same order,
+    the rows' lexicographic one) where that fits in 63 bits."""
+    if int(np.prod(np.array(radix, dtype=object))) >= 2 ** 63:
+        return np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    code = np.zeros(len(keys), np.int64)
+    for j, r in enumerate(radix):
+        code = code * r + keys[:, j]
+    _, first, inv = np.unique(code, return_index=True, return_inverse=True)
+    return keys[first], first, inv
+
+
 def facet_points(model, subdivisions: int) -> FacetPoints:
     """The contact points of every facet of ``model`` at ``subdivisions`` per edge (module docstring).
 
@@ -137,7 +150,7 @@ def facet_points(model, subdivisions: int) -> FacetPoints:
                      np.where(kind == 3, tt, ns[..., 0]),
                      np.where(kind == 3, ll, np.where(kind == 2, ns[..., 1], 0)),
                      np.where(kind == 2, ws[..., 0], 0)], axis=-1).reshape(-1, 4)
-    uniq, first, inv = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    uniq, first, inv = _unique_rows(keys, (4, max(T, model.n_nodes), max(L, model.n_nodes), s + 1))
     inv = inv.reshape(T, L)
     n_pts = len(uniq)
     # rows of W from each point's first occurrence: its nonzero weights over s
@@ -146,8 +159,9 @@ def facet_points(model, subdivisions: int) -> FacetPoints:
     mask = np.arange(3)[None, :] < k[:, None]
     rows = np.repeat(np.arange(n_pts), k)
     W = sp.csr_matrix((fw[mask] / s, (rows, fn[mask])), shape=(n_pts, model.n_nodes))
-    area = np.zeros(n_pts)
-    np.add.at(area, inv[:, subs].reshape(T, -1), np.repeat(A / (3.0 * len(subs)), 3 * len(subs)).reshape(T, -1))
+    # each point's share of its sub-triangles' areas, summed in the order np.add.at would
+    area = np.bincount(inv[:, subs].ravel(), weights=np.repeat(A / (3.0 * len(subs)), 3 * len(subs)),
+                       minlength=n_pts)
     node = np.where(k == 1, uniq[:, 1], -1)
     facet = owner[first // L]
     # the nodes first, in node order (np.unique sorts the vertices' keys first, by node), then the rest
