@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kiriskin.sim import vec3
+
 _G = np.block([[np.eye(3), -np.eye(3)], [-np.eye(3), np.eye(3)]])
 
 
@@ -51,10 +53,11 @@ def bar_response(X: np.ndarray, x: np.ndarray, area: np.ndarray, C0: np.ndarray,
 
     ``X``, ``x``: (nb, 2, 3) reference and current end points; ``law(E, C0) -> (W, S, C)``.
     """
-    L2 = np.sum((X[:, 1] - X[:, 0]) ** 2, axis=1)
+    Xv = X[:, 1] - X[:, 0]
+    L2 = vec3.dot(Xv, Xv)
     L = np.sqrt(L2)
     xv = x[:, 1] - x[:, 0]
-    E = 0.5 * (np.sum(xv * xv, axis=1) - L2) / L2
+    E = 0.5 * (vec3.dot(xv, xv) - L2) / L2
     W, S, C = law(E, C0)
     V = area * L
     b = np.concatenate([-xv, xv], axis=1) / L2[:, None]

@@ -28,11 +28,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from kiriskin.sim import vec3
+
+
 def _vectors(x: np.ndarray):
     rkj = x[:, 1] - x[:, 0]
     rij = x[:, 2] - x[:, 0]
     rkl = x[:, 1] - x[:, 3]
-    return rkj, rij, rkl, np.cross(rij, rkj), np.cross(rkj, rkl)
+    return rkj, rij, rkl, vec3.cross(rij, rkj), vec3.cross(rkj, rkl)
 
 
 def _angle(rkj, m, n) -> np.ndarray:
@@ -43,8 +46,8 @@ def _angle(rkj, m, n) -> np.ndarray:
     (an error of ~1e-8 rad that stiff, flat plate hinges turn into a residual Newton cannot
     reduce).
     """
-    y = np.sum(np.cross(m, n) * rkj, axis=1) / np.sqrt(np.sum(rkj * rkj, axis=1))
-    return np.mod(np.arctan2(y, np.sum(m * n, axis=1)), 2.0 * np.pi)
+    y = vec3.dot(vec3.cross(m, n), rkj) / np.sqrt(vec3.dot(rkj, rkj))
+    return np.mod(np.arctan2(y, vec3.dot(m, n)), 2.0 * np.pi)
 
 
 def wing_sines(x: np.ndarray) -> np.ndarray:
@@ -95,12 +98,12 @@ def dihedral(x: np.ndarray, *, hessian: bool = True):
 def _dihedral(x: np.ndarray, hessian: bool):
     rkj, rij, rkl, m, n = _vectors(x)
     theta = _angle(rkj, m, n)
-    mm = np.sum(m * m, axis=1)
-    nn = np.sum(n * n, axis=1)
-    s2 = np.sum(rkj * rkj, axis=1)
+    mm = vec3.dot(m, m)
+    nn = vec3.dot(n, n)
+    s2 = vec3.dot(rkj, rkj)
     s = np.sqrt(s2)
-    a = np.sum(rij * rkj, axis=1) / s2
-    b = np.sum(rkl * rkj, axis=1) / s2
+    a = vec3.dot(rij, rkj) / s2
+    b = vec3.dot(rkl, rkj) / s2
     g3 = (s / mm)[:, None] * m
     g4 = -(s / nn)[:, None] * n
     g1 = (a - 1.0)[:, None] * g3 - b[:, None] * g4
@@ -127,7 +130,7 @@ def _hessian(rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4) -> np.ndarray:
     ``P = I - 2 m mᵀ/|m|²`` — so no (3 × 3)·(3 × 12) products are formed."""
     nh = len(m)
     outer = lambda u, v: u[:, :, None] * v[:, None, :]  # noqa: E731
-    PS = lambda P, w, v: _skew_fast(v) - (2.0 / P)[:, None, None] * outer(w, np.cross(w, v))  # noqa: E731
+    PS = lambda P, w, v: _skew_fast(v) - (2.0 / P)[:, None, None] * outer(w, vec3.cross(w, v))  # noqa: E731
     mij, mkj = PS(mm, m, rij), PS(mm, m, rkj)
     nkl, nkj = PS(nn, n, rkl), PS(nn, n, rkj)
     # (s/|m|²) P_m ∂m and -(s/|n|²) P_n ∂n, (nh, 3, 12), node blocks 1..4

@@ -43,6 +43,7 @@ import scipy.sparse.linalg as spla
 
 from kiriskin.errors import AnalysisError, bad_value
 from kiriskin.sim.assembly import element_state
+from kiriskin.sim import vec3
 from kiriskin.sim.bc import Support
 from kiriskin.sim.contact.dynamics import Crossing, Dynamics, lumped_mass
 from kiriskin.sim.contact.law import MAX_UZAWA, Contact, ContactState, commit, respond, uzawa
@@ -341,6 +342,9 @@ class _System:
             self.dof_block = nb[first // 3]
             self.node_block = nb
             self.n_blocks = int(nb.max(initial=-1)) + 1
+        if self.setup is not None:  # the block of every contact point (one block: 0)
+            nb = self.node_block if self.dof_block is not None else np.zeros(model.n_nodes, np.int64)
+            self.point_block = nb[self.setup.anchor_nodes]
         #: blocks dropped by Newton (see ``drop_after`` of :func:`run_steps`), held where they were
         self.dropped = np.zeros(1 if self.dof_block is None else self.n_blocks, bool)
         self.drop_after = None
@@ -369,14 +373,14 @@ class _System:
             surf = cs.contact.surface
             dup = cs.points(du.reshape(-1, 3))
             floor = -CONTACT_LANDING * self.max_move
-            pb = node_block[cs.anchor_nodes]
+            pb = self.point_block
             # c.gap is the gap or a lower bound of it, and the move changes the gap by at most |G| |s du|
             # (|G| = 1 on a plane, at most sqrt(1 + slope²) on a rough one): only nodes for which
             # gap - |G| |s du| falls below the floor can land (the others are not evaluated)
             gmax = 1.0 if isinstance(surf, Plane) else float(np.hypot(1.0, surf.slope_bound))
-            out = ~c.active & (c.gap - gmax * np.minimum(s[pb], 1.0) * np.linalg.norm(dup, axis=1) < floor)
+            out = ~c.active & (c.gap - gmax * np.minimum(s[pb], 1.0) * vec3.norm(dup) < floor)
             if np.any(out):
-                x = cs.points(self.model.nodes + ev.z[: self.nu].reshape(-1, 3))[out]
+                x = cs.points_at(self.model.nodes + ev.z[: self.nu].reshape(-1, 3), out)
                 g, G, _ = surf.gap(x, ev.offset, hessian=False)
                 dg = np.sum(G * dup[out], axis=1)
                 b = pb[out]

@@ -43,6 +43,7 @@ from typing import Literal, Sequence
 import numpy as np
 
 from kiriskin.errors import AnalysisError, bad_value
+from kiriskin.sim import vec3
 from kiriskin.sim.contact.foundation import Foundation, tributary_area
 from kiriskin.sim.contact.surfaces import Plane, RoughPlane
 
@@ -203,6 +204,10 @@ class ContactSetup:
         """The contact points' values (n, 3) of a nodal field ``X`` (N, 3): positions, displacements."""
         return X[self.nodes] if self.W is None else self.W @ X
 
+    def points_at(self, X: np.ndarray, rows) -> np.ndarray:
+        """``points(X)[rows]``, interpolating those points only (each row is its own sum: the same numbers)."""
+        return X[self.nodes[rows]] if self.W is None else self.W[rows] @ X
+
     def to_nodes(self, f: np.ndarray, n_nodes: int) -> np.ndarray:
         """Point forces ``f`` (n, 3) as nodal forces (N, 3) (``Wᵀ f``)."""
         if self.W is None:
@@ -321,14 +326,14 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     pn = pn_all[ia]
     # ∂p_n/∂(-g): the penalty, or the foam's slope A σ'(δ/t)/t at the active nodes
     kap = setup.kappa[ia] if found is None else found.force_derivative(setup.area[ia], -g[ia])
-    Gn = np.linalg.norm(G, axis=1)
+    Gn = vec3.norm(G)
     nu = G / Gn[:, None]
     p = pn * Gn
     r = (xa - off) - state.anchor[ia]
-    nr = np.sum(nu * r, axis=1)
+    nr = vec3.dot(nu, r)
     e = r - nr[:, None] * nu
     t_tr = -kt[:, None] * e
-    tn = np.linalg.norm(t_tr, axis=1)
+    tn = vec3.norm(t_tr)
     mu_test = np.where(state.sliding[ia], c.mu_kinetic, c.mu)
     sl = (tn > mu_test * p) & (not stick)
     d = np.where(tn[:, None] > 0, t_tr / np.where(tn > 0, tn, 1.0)[:, None], 0.0)
@@ -367,11 +372,11 @@ def commit(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, resp
     new = np.where(resp.active[:, None], new, y)  # out of contact: anchored where it is
     # the slip is the anchor's move in the tangent plane: its normal part is the node pressing deeper
     # (or rising) while it stuck, which the tangential law never sees (t* = -κ_t P (y - a))
-    fn = np.linalg.norm(resp.normal_force, axis=1)
+    fn = vec3.norm(resp.normal_force)
     nu = np.where(fn[:, None] > 0, resp.normal_force / np.where(fn > 0, fn, 1.0)[:, None], 0.0)
     step = new - anchor
-    slip = step - np.sum(step * nu, axis=1, keepdims=True) * nu
-    dissipated = np.where(sl, np.linalg.norm(resp.friction, axis=1) * np.linalg.norm(slip, axis=1), 0.0)
+    slip = step - vec3.dot(step, nu)[:, None] * nu
+    dissipated = np.where(sl, vec3.norm(resp.friction) * vec3.norm(slip), 0.0)
     sliding = sl if (not at_rest or setup.contact.kinetic_persists) else np.zeros(setup.n, bool)
     return replace(state, anchor=new, sliding=sliding), dissipated
 
