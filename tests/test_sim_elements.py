@@ -336,6 +336,32 @@ def test_dihedral_in_blocks_equals_one_piece():
     assert h is None and np.array_equal(g, whole[1])
 
 
+def test_tangents_formed_later_are_the_same_numbers():
+    """``dihedral_later`` and ``element_state_later`` (the contact driver's: a converged iterate's
+    tangent is never formed) give the arrays of ``dihedral`` and ``element_state``, bit for bit."""
+    from kiriskin import catalogue
+    from kiriskin.sim import dihedral as D
+    from kiriskin.sim.assembly import element_state, element_state_later
+    from kiriskin.sim.kirigami import build
+
+    rng = np.random.default_rng(5)
+    for n in (7, D.BLOCK, 2 * D.BLOCK + 17):
+        x = rng.standard_normal((n, 4, 3))
+        theta, grad, hessian = D.dihedral_later(x)
+        for a, b in zip((theta, grad, hessian()), D.dihedral(x)):
+            np.testing.assert_array_equal(a, b)
+    km = build(catalogue.get("AP"), "cell", shape=Shape(imperfection=0.3, seed="mechanism"))
+    asm = Assembler.from_model(km.model)
+    u = 0.05 * rng.standard_normal(km.model.n_dof)
+    ref, kb, kh = element_state(km.model, asm, u)
+    got, tangents = element_state_later(km.model, asm, u)
+    np.testing.assert_array_equal(got.force, ref.force)
+    assert got.energy == ref.energy
+    for a, b in zip(tangents(), (kb, kh)):
+        np.testing.assert_array_equal(a, b)
+    assert tangents()[1] is tangents()[1]  # formed once
+
+
 def test_dihedral_hessian_by_blocks_equals_the_chain_rule():
     """The Hessian assembled node block by node block equals the chain rule through the 3 × 12
     Jacobians (the first implementation), to round-off, on random, near-flat and folded hinges."""

@@ -25,7 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from kiriskin.sim.bars import bar_response
-from kiriskin.sim.dihedral import BLOCK as DIHEDRAL_BLOCK, dihedral
+from kiriskin.sim.dihedral import BLOCK as DIHEDRAL_BLOCK, dihedral, dihedral_later
 from kiriskin.sim.model import Model
 
 
@@ -215,16 +215,23 @@ def element_response(model: Model, u: np.ndarray, *, tangent: bool = True):
 
 
 def _assemble_state(asm: "Assembler", br, theta, grad, hess, W, M, dM, tangent: bool):
+    state = _state(asm, br, theta, grad, W, M, dM)
+    return state, br.stiffness, _hinge_tangent(hess, grad, M, dM) if tangent else None
+
+
+def _state(asm: "Assembler", br, theta, grad, W, M, dM) -> ElementState:
     force = asm.vector(br.force, M[:, None] * grad)
-    K_h = None
-    if tangent:
-        K_h = hess  # in place: the Hessian is this evaluation's own array, used nowhere else
-        for i in range(0, len(K_h), DIHEDRAL_BLOCK):  # in blocks that stay in cache
-            j = i + DIHEDRAL_BLOCK
-            K_h[i:j] *= M[i:j, None, None]
-            K_h[i:j] += (dM[i:j, None] * grad[i:j])[:, :, None] * grad[i:j, None, :]
-    state = ElementState(br.energy, W, force, None, br.strain, br.stress, br.modulus, theta, M, dM, grad)
-    return state, br.stiffness, K_h
+    return ElementState(br.energy, W, force, None, br.strain, br.stress, br.modulus, theta, M, dM, grad)
+
+
+def _hinge_tangent(hess: np.ndarray, grad: np.ndarray, M: np.ndarray, dM: np.ndarray) -> np.ndarray:
+    """The hinges' tangents ``M ∇²θ + dM/dθ ∇θ ∇θᵀ``, formed in ``hess`` (this evaluation's own array)."""
+    K_h = hess  # in place: the Hessian is this evaluation's own array, used nowhere else
+    for i in range(0, len(K_h), DIHEDRAL_BLOCK):  # in blocks that stay in cache
+        j = i + DIHEDRAL_BLOCK
+        K_h[i:j] *= M[i:j, None, None]
+        K_h[i:j] += (dM[i:j, None] * grad[i:j])[:, :, None] * grad[i:j, None, :]
+    return K_h
 
 
 def element_state(model: Model, asm: "Assembler", u: np.ndarray, *, tangent: bool = True):
@@ -233,6 +240,25 @@ def element_state(model: Model, asm: "Assembler", u: np.ndarray, *, tangent: boo
     for an assembler of one's own choice (:meth:`Assembler.matrix`, :class:`ReducedAssembler`)."""
     br, theta, grad, hess, W, M, dM = element_response(model, u, tangent=tangent)
     return _assemble_state(asm, br, theta, grad, hess, W, M, dM, tangent)
+
+
+def element_state_later(model: Model, asm: "Assembler", u: np.ndarray):
+    """:func:`element_state` at ``u`` with the element tangents formed only if they are asked for:
+    ``(state, tangents)``, ``tangents()`` returning ``(bar_k, hinge_k)`` — the same numbers — formed
+    at its first call and kept (a converged Newton iterate's tangent is never used)."""
+    X = model.nodes
+    x = X + np.asarray(u, dtype=float).reshape(-1, 3)
+    br = bar_response(X[model.bars], x[model.bars], model.bar_area, model.bar_modulus, model.bar_law)
+    theta, grad, hessian = dihedral_later(x[model.hinges])
+    W, M, dM = hinge_laws_apply(model, theta)
+    kept = []
+
+    def tangents():
+        if not kept:
+            kept.append((br.stiffness, _hinge_tangent(hessian(), grad, M, dM)))
+        return kept[0]
+
+    return _state(asm, br, theta, grad, W, M, dM), tangents
 
 
 def evaluate(model: Model, asm: Assembler, u: np.ndarray, *, tangent: bool = True) -> ElementState:

@@ -95,7 +95,37 @@ def dihedral(x: np.ndarray, *, hessian: bool = True):
     return theta, grad, H
 
 
+def dihedral_later(x: np.ndarray):
+    """Angle (nh,) and gradient (nh, 12) of all hinges, and a function that returns their Hessian
+    (nh, 12, 12): :func:`dihedral`'s three arrays, the same numbers, the Hessian formed only if it is
+    asked for (from the quantities the gradient kept)."""
+    x = np.asarray(x, dtype=float)
+    if len(x) <= BLOCK:
+        theta, grad, args = _parts(x)
+        return theta, grad, lambda: _hessian(*args)
+    theta = np.empty(len(x))
+    grad = np.empty((len(x), 12))
+    kept = []
+    for i in range(0, len(x), BLOCK):
+        theta[i:i + BLOCK], grad[i:i + BLOCK], args = _parts(x[i:i + BLOCK])
+        kept.append(args)
+
+    def hessian() -> np.ndarray:
+        H = np.empty((len(x), 12, 12))
+        for i, args in zip(range(0, len(x), BLOCK), kept):
+            H[i:i + BLOCK] = _hessian(*args)
+        return H
+
+    return theta, grad, hessian
+
+
 def _dihedral(x: np.ndarray, hessian: bool):
+    theta, grad, args = _parts(x)
+    return theta, grad, _hessian(*args) if hessian else None
+
+
+def _parts(x: np.ndarray):
+    """Angle, gradient and the arguments of :func:`_hessian` of the hinges ``x``."""
     rkj, rij, rkl, m, n = _vectors(x)
     theta = _angle(rkj, m, n)
     mm = vec3.dot(m, m)
@@ -109,9 +139,7 @@ def _dihedral(x: np.ndarray, hessian: bool):
     g1 = (a - 1.0)[:, None] * g3 - b[:, None] * g4
     g2 = (b - 1.0)[:, None] * g4 - a[:, None] * g3
     grad = np.concatenate([g1, g2, g3, g4], axis=1)
-    if not hessian:
-        return theta, grad, None
-    return theta, grad, _hessian(rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4)
+    return theta, grad, (rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4)
 
 
 def _skew_fast(v: np.ndarray) -> np.ndarray:

@@ -42,7 +42,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from kiriskin.errors import AnalysisError, bad_value
-from kiriskin.sim.assembly import element_state
+from kiriskin.sim.assembly import element_state, element_state_later
 from kiriskin.sim import vec3
 from kiriskin.sim.bc import Support
 from kiriskin.sim.contact.dynamics import Crossing, Dynamics, lumped_mass
@@ -246,12 +246,13 @@ def _falls(time, T, sliding, thr: float, a: int, b: int) -> list:
 
 @dataclass
 class _Eval:
+    """One evaluation; its tangent ``K`` and element tangents ``kb``, ``kh`` (``None`` without a
+    tangent) are formed when first asked for (Newton never asks for a converged iterate's)."""
+
     q: np.ndarray
     z: np.ndarray
     R: np.ndarray
-    K: sp.csc_matrix | None
-    kb: np.ndarray | None
-    kh: np.ndarray | None
+    tangent: Callable | None  # () -> (K, kb, kh), formed at the first call and kept
     contact: object
     f_int: np.ndarray
     f_c: np.ndarray
@@ -259,6 +260,18 @@ class _Eval:
     scale: float
     unsymmetric: bool
     offset: np.ndarray
+
+    @property
+    def K(self) -> sp.csc_matrix | None:
+        return None if self.tangent is None else self.tangent()[0]
+
+    @property
+    def kb(self) -> np.ndarray | None:
+        return None if self.tangent is None else self.tangent()[1]
+
+    @property
+    def kh(self) -> np.ndarray | None:
+        return None if self.tangent is None else self.tangent()[2]
 
 
 class _System:
@@ -399,7 +412,10 @@ class _System:
     def evaluate(self, q, lam, zp, off, state: ContactState | None, *, tangent=True, stick=False) -> _Eval:
         z = self.T @ q + lam * self.g + zp
         u = z[: self.nu]
-        el, kb, kh = element_state(self.model, self.problem.assembler, u, tangent=tangent)
+        if tangent:
+            el, elements = element_state_later(self.model, self.problem.assembler, u)
+        else:
+            el, _, _ = element_state(self.model, self.problem.assembler, u, tangent=False)
         fz = np.zeros(len(z))
         fz[: self.nu] = el.force
         ext = lam * self.F
@@ -412,17 +428,22 @@ class _System:
             fc[: self.nu] = self.setup.to_nodes(resp.force, self.model.n_nodes).ravel()
             unsym = bool(np.any(resp.active))
         R = self.TT @ (ext + fc - fz)
-        K = None
-        if tangent:
-            K = self.problem.reduced.matrix(kb, kh)
-            if unsym and self.contact_scatter is not None:  # into K's own pattern: one bincount
-                # the entries of the active points only, point after point
-                at, w, pos = self.contact_scatter.of(np.flatnonzero(resp.active))
-                K.data += np.bincount(pos, weights=w * resp.K.reshape(-1)[at], minlength=K.nnz)
-            elif unsym:
-                K = K + self._contact_matrix(resp)
         scale = max(float(np.linalg.norm(el.force)), float(np.linalg.norm(ext)), float(np.linalg.norm(fc)))
-        return _Eval(q, z, R, K, kb, kh, resp, fz, fc, el.energy, scale, unsym, np.asarray(off, float))
+        tangent_of = _kept(lambda: self._tangent(elements, resp, unsym)) if tangent else None
+        return _Eval(q, z, R, tangent_of, resp, fz, fc, el.energy, scale, unsym, np.asarray(off, float))
+
+    def _tangent(self, elements, resp, unsym: bool):
+        """``(K, kb, kh)``: the reduced tangent of the elements' tangents ``elements()`` and the
+        contact response ``resp``."""
+        kb, kh = elements()
+        K = self.problem.reduced.matrix(kb, kh)
+        if unsym and self.contact_scatter is not None:  # into K's own pattern: one bincount
+            # the entries of the active points only, point after point
+            at, w, pos = self.contact_scatter.of(np.flatnonzero(resp.active))
+            K.data += np.bincount(pos, weights=w * resp.K.reshape(-1)[at], minlength=K.nnz)
+        elif unsym:
+            K = K + self._contact_matrix(resp)
+        return K, kb, kh
 
     def _contact_matrix(self, resp) -> sp.csc_matrix:
         """``Tᵀ K_c T`` of the active contact nodes (their 3 × 3 blocks), as a sparse product (the
@@ -519,6 +540,18 @@ class _ContactScatter:
 def _runs(start: np.ndarray, count: np.ndarray) -> np.ndarray:
     """The indices of the runs ``start[i] .. start[i] + count[i] - 1``, one after the other."""
     return np.repeat(start, count) + (np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count))
+
+
+def _kept(f: Callable) -> Callable:
+    """``f`` called once, at the first call; its value returned to every call."""
+    kept = []
+
+    def once():
+        if not kept:
+            kept.append(f())
+        return kept[0]
+
+    return once
 
 
 def _contact_scatter(Tc: sp.csr_matrix, keys: np.ndarray) -> tuple:
