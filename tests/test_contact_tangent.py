@@ -237,3 +237,58 @@ def test_contact_scatter_found_point_by_point_is_the_one_of_all_points():
     K.sort_indices()
     assert K.nnz == red.nnz - 1
     assert D._ContactScatter.build(sy.Tc, SimpleNamespace(indptr=K.indptr, indices=K.indices)) is None
+
+
+def _limit_every_point(sy, dq, ev):
+    """The step limit with every contact point tested (the driver interpolates only those near enough),
+    and whether a point landed."""
+    from kiriskin.sim.contact import driver as D
+
+    du = sy.Tu @ dq
+    move = np.zeros(sy.n_blocks)
+    np.maximum.at(move, sy.node_block, np.max(np.abs(du.reshape(-1, 3)), axis=1))
+    s = np.where(move > sy.max_move, sy.max_move / np.where(move > 0, move, 1.0), 1.0)
+    c, cs = ev.contact, sy.setup
+    dup = cs.points(du.reshape(-1, 3))
+    floor = -D.CONTACT_LANDING * sy.max_move
+    pb = sy.node_block[cs.anchor_nodes]
+    out = ~c.active & (c.gap - np.minimum(s[pb], 1.0) * np.linalg.norm(dup, axis=1) < floor)
+    need = np.zeros(0, bool)
+    if np.any(out):
+        x = cs.points(sy.model.nodes + ev.z[: sy.nu].reshape(-1, 3))[out]
+        g, G, _ = cs.contact.surface.gap(x, ev.offset, hessian=False)
+        dg = np.sum(G * dup[out], axis=1)
+        b = pb[out]
+        need = (g + s[b] * dg < floor) & (dg < 0)
+        if np.any(need):
+            land = np.full(sy.n_blocks, np.inf)
+            np.minimum.at(land, b[need], (floor - g[need]) / dg[need])
+            s = np.maximum(np.minimum(s, land), 0.0)
+    return dq * np.minimum(s, 1.0)[sy.dof_block], bool(need.any())
+
+
+def test_step_limit_tests_only_the_points_that_may_land():
+    """The step limit interpolates the moves of the contact points only where a bound of the move could
+    carry them through the floor: the same limited step, to the last bit, as testing every point, on
+    steps from tiny to large (points landing or not)."""
+    from kiriskin import catalogue
+    from kiriskin.friction.strip import StripSetup, _contact, opened_cell, stack
+    from kiriskin.sim.contact import driver as D
+
+    cells = [opened_cell(catalogue.get(n), 0.3) for n in ("AP", "SN")]
+    strip = stack(cells)
+    contact, _ = _contact(StripSetup(), strip)
+    blocks = np.repeat(np.arange(2), [c.model.n_nodes for c in cells])
+    sy = D._System(strip.model, strip.bcs, [D.Step()], contact, None, blocks)
+    st = sy.setup.initial_state(strip.model.nodes, np.zeros(3))
+    ev = sy.evaluate(sy.q0, 0.0, sy.zp0, np.array([0.0, 0.0, -0.3]), st)
+    assert ev.contact.active.any() and not ev.contact.active.all()
+    rng = np.random.default_rng(2)
+    landed = 0
+    for scale in (1e-6, 1e-3, 0.05, 0.3, 3.0):
+        for _ in range(4):
+            dq = scale * rng.standard_normal(len(sy.q0))
+            (ref, land), got = _limit_every_point(sy, dq, ev), sy.limit(dq, ev)
+            assert np.array_equal(got, ref)
+            landed += land
+    assert landed >= 4

@@ -358,6 +358,7 @@ class _System:
         if self.setup is not None:  # the block of every contact point (one block: 0)
             nb = self.node_block if self.dof_block is not None else np.zeros(model.n_nodes, np.int64)
             self.point_block = nb[self.setup.anchor_nodes]
+            self.point_reach = _reach(self.setup.W, self.setup.n)
         #: blocks dropped by Newton (see ``drop_after`` of :func:`run_steps`), held where they were
         self.dropped = np.zeros(1 if self.dof_block is None else self.n_blocks, bool)
         self.drop_after = None
@@ -384,18 +385,24 @@ class _System:
             c = ev.contact
             cs = self.setup
             surf = cs.contact.surface
-            dup = cs.points(du.reshape(-1, 3))
             floor = -CONTACT_LANDING * self.max_move
             pb = self.point_block
             # c.gap is the gap or a lower bound of it, and the move changes the gap by at most |G| |s du|
             # (|G| = 1 on a plane, at most sqrt(1 + slope²) on a rough one): only nodes for which
             # gap - |G| |s du| falls below the floor can land (the others are not evaluated)
             gmax = 1.0 if isinstance(surf, Plane) else float(np.hypot(1.0, surf.slope_bound))
-            out = ~c.active & (c.gap - gmax * np.minimum(s[pb], 1.0) * vec3.norm(dup) < floor)
-            if np.any(out):
+            m = gmax * np.minimum(s[pb], 1.0)
+            # |du| at a point is at most its reach times its block's largest move, so where even that
+            # keeps the gap above the floor the test below fails (rounding included): only the other
+            # points are interpolated and tested
+            near = np.flatnonzero(~c.active & (c.gap - m * (self.point_reach * move[pb]) < floor))
+            dup = cs.points_at(du.reshape(-1, 3), near)
+            hit = c.gap[near] - m[near] * vec3.norm(dup) < floor
+            out = near[hit]
+            if len(out):
                 x = cs.points_at(self.model.nodes + ev.z[: self.nu].reshape(-1, 3), out)
                 g, G, _ = surf.gap(x, ev.offset, hessian=False)
-                dg = np.sum(G * dup[out], axis=1)
+                dg = np.sum(G * dup[hit], axis=1)
                 b = pb[out]
                 need = (g + s[b] * dg < floor) & (dg < 0)
                 if np.any(need):
@@ -540,6 +547,17 @@ class _ContactScatter:
 def _runs(start: np.ndarray, count: np.ndarray) -> np.ndarray:
     """The indices of the runs ``start[i] .. start[i] + count[i] - 1``, one after the other."""
     return np.repeat(start, count) + (np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count))
+
+
+#: Relative margin of :func:`_reach` over the round-off of the interpolated moves it bounds (~1e-15).
+REACH_MARGIN: float = 1e-9
+
+
+def _reach(W, n: int) -> np.ndarray:
+    """Per contact point, a bound of its move over its block's largest nodal move component
+    (``max |du_i|``): ``√3 Σ_j |W_pj|`` (``√3`` at a node), with :data:`REACH_MARGIN` to spare."""
+    w = np.ones(n) if W is None else np.asarray(abs(W).sum(axis=1)).reshape(-1)
+    return (1.0 + REACH_MARGIN) * np.sqrt(3.0) * w
 
 
 def _kept(f: Callable) -> Callable:
