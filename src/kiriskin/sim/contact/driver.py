@@ -42,8 +42,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from kiriskin.errors import AnalysisError, bad_value
-from kiriskin.sim.assembly import element_state, element_state_later
 from kiriskin.sim import vec3
+from kiriskin.sim.assembly import element_state, element_state_later
 from kiriskin.sim.bc import Support
 from kiriskin.sim.contact.dynamics import Crossing, Dynamics, lumped_mass
 from kiriskin.sim.contact.law import MAX_UZAWA, Contact, ContactState, commit, respond, uzawa
