@@ -28,11 +28,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from kiriskin.sim import vec3
+
+
 def _vectors(x: np.ndarray):
     rkj = x[:, 1] - x[:, 0]
     rij = x[:, 2] - x[:, 0]
     rkl = x[:, 1] - x[:, 3]
-    return rkj, rij, rkl, np.cross(rij, rkj), np.cross(rkj, rkl)
+    return rkj, rij, rkl, vec3.cross(rij, rkj), vec3.cross(rkj, rkl)
 
 
 def _angle(rkj, m, n) -> np.ndarray:
@@ -43,8 +46,8 @@ def _angle(rkj, m, n) -> np.ndarray:
     (an error of ~1e-8 rad that stiff, flat plate hinges turn into a residual Newton cannot
     reduce).
     """
-    y = np.sum(np.cross(m, n) * rkj, axis=1) / np.sqrt(np.sum(rkj * rkj, axis=1))
-    return np.mod(np.arctan2(y, np.sum(m * n, axis=1)), 2.0 * np.pi)
+    y = vec3.dot(vec3.cross(m, n), rkj) / np.sqrt(vec3.dot(rkj, rkj))
+    return np.mod(np.arctan2(y, vec3.dot(m, n)), 2.0 * np.pi)
 
 
 def wing_sines(x: np.ndarray) -> np.ndarray:
@@ -92,23 +95,51 @@ def dihedral(x: np.ndarray, *, hessian: bool = True):
     return theta, grad, H
 
 
+def dihedral_later(x: np.ndarray):
+    """Angle (nh,) and gradient (nh, 12) of all hinges, and a function that returns their Hessian
+    (nh, 12, 12): :func:`dihedral`'s three arrays, the same numbers, the Hessian formed only if it is
+    asked for (from the quantities the gradient kept)."""
+    x = np.asarray(x, dtype=float)
+    if len(x) <= BLOCK:
+        theta, grad, args = _parts(x)
+        return theta, grad, lambda: _hessian(*args)
+    theta = np.empty(len(x))
+    grad = np.empty((len(x), 12))
+    kept = []
+    for i in range(0, len(x), BLOCK):
+        theta[i:i + BLOCK], grad[i:i + BLOCK], args = _parts(x[i:i + BLOCK])
+        kept.append(args)
+
+    def hessian() -> np.ndarray:
+        H = np.empty((len(x), 12, 12))
+        for i, args in zip(range(0, len(x), BLOCK), kept):
+            H[i:i + BLOCK] = _hessian(*args)
+        return H
+
+    return theta, grad, hessian
+
+
 def _dihedral(x: np.ndarray, hessian: bool):
+    theta, grad, args = _parts(x)
+    return theta, grad, _hessian(*args) if hessian else None
+
+
+def _parts(x: np.ndarray):
+    """Angle, gradient and the arguments of :func:`_hessian` of the hinges ``x``."""
     rkj, rij, rkl, m, n = _vectors(x)
     theta = _angle(rkj, m, n)
-    mm = np.sum(m * m, axis=1)
-    nn = np.sum(n * n, axis=1)
-    s2 = np.sum(rkj * rkj, axis=1)
+    mm = vec3.dot(m, m)
+    nn = vec3.dot(n, n)
+    s2 = vec3.dot(rkj, rkj)
     s = np.sqrt(s2)
-    a = np.sum(rij * rkj, axis=1) / s2
-    b = np.sum(rkl * rkj, axis=1) / s2
+    a = vec3.dot(rij, rkj) / s2
+    b = vec3.dot(rkl, rkj) / s2
     g3 = (s / mm)[:, None] * m
     g4 = -(s / nn)[:, None] * n
     g1 = (a - 1.0)[:, None] * g3 - b[:, None] * g4
     g2 = (b - 1.0)[:, None] * g4 - a[:, None] * g3
     grad = np.concatenate([g1, g2, g3, g4], axis=1)
-    if not hessian:
-        return theta, grad, None
-    return theta, grad, _hessian(rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4)
+    return theta, grad, (rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4)
 
 
 def _skew_fast(v: np.ndarray) -> np.ndarray:
@@ -127,7 +158,7 @@ def _hessian(rkj, rij, rkl, m, n, mm, nn, s, s2, a, b, g3, g4) -> np.ndarray:
     ``P = I - 2 m mᵀ/|m|²`` — so no (3 × 3)·(3 × 12) products are formed."""
     nh = len(m)
     outer = lambda u, v: u[:, :, None] * v[:, None, :]  # noqa: E731
-    PS = lambda P, w, v: _skew_fast(v) - (2.0 / P)[:, None, None] * outer(w, np.cross(w, v))  # noqa: E731
+    PS = lambda P, w, v: _skew_fast(v) - (2.0 / P)[:, None, None] * outer(w, vec3.cross(w, v))  # noqa: E731
     mij, mkj = PS(mm, m, rij), PS(mm, m, rkj)
     nkl, nkj = PS(nn, n, rkl), PS(nn, n, rkj)
     # (s/|m|²) P_m ∂m and -(s/|n|²) P_n ∂n, (nh, 3, 12), node blocks 1..4

@@ -42,7 +42,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from kiriskin.errors import AnalysisError, bad_value
-from kiriskin.sim.assembly import element_state
+from kiriskin.sim import vec3
+from kiriskin.sim.assembly import element_state, element_state_later
 from kiriskin.sim.bc import Support
 from kiriskin.sim.contact.dynamics import Crossing, Dynamics, lumped_mass
 from kiriskin.sim.contact.law import MAX_UZAWA, Contact, ContactState, commit, respond, uzawa
@@ -245,12 +246,13 @@ def _falls(time, T, sliding, thr: float, a: int, b: int) -> list:
 
 @dataclass
 class _Eval:
+    """One evaluation; its tangent ``K`` and element tangents ``kb``, ``kh`` (``None`` without a
+    tangent) are formed when first asked for (Newton never asks for a converged iterate's)."""
+
     q: np.ndarray
     z: np.ndarray
     R: np.ndarray
-    K: sp.csc_matrix | None
-    kb: np.ndarray | None
-    kh: np.ndarray | None
+    tangent: Callable | None  # () -> (K, kb, kh), formed at the first call and kept
     contact: object
     f_int: np.ndarray
     f_c: np.ndarray
@@ -258,6 +260,18 @@ class _Eval:
     scale: float
     unsymmetric: bool
     offset: np.ndarray
+
+    @property
+    def K(self) -> sp.csc_matrix | None:
+        return None if self.tangent is None else self.tangent()[0]
+
+    @property
+    def kb(self) -> np.ndarray | None:
+        return None if self.tangent is None else self.tangent()[1]
+
+    @property
+    def kh(self) -> np.ndarray | None:
+        return None if self.tangent is None else self.tangent()[2]
 
 
 class _System:
@@ -328,9 +342,7 @@ class _System:
                 self.Tc = sp.csr_matrix(self.Tu[cd])
             else:  # facet points: their dofs interpolate the nodes'
                 self.Tc = sp.csr_matrix(sp.kron(self.setup.W, sp.identity(3, format="csr")) @ self.Tu)
-            self.contact_scatter = _contact_scatter(self.Tc, self.problem.reduced)
-            if self.contact_scatter is not None:  # where each contact point's entries start (sorted by point)
-                self.scatter_ptr = np.searchsorted(self.contact_scatter[0], np.arange(self.setup.n + 1))
+            self.contact_scatter = _ContactScatter.build(self.Tc, self.problem.reduced)
         self.floors = None
         # independent blocks (unconnected models solved together): the step limit acts per block
         self.dof_block = None
@@ -343,6 +355,10 @@ class _System:
             self.dof_block = nb[first // 3]
             self.node_block = nb
             self.n_blocks = int(nb.max(initial=-1)) + 1
+        if self.setup is not None:  # the block of every contact point (one block: 0)
+            nb = self.node_block if self.dof_block is not None else np.zeros(model.n_nodes, np.int64)
+            self.point_block = nb[self.setup.anchor_nodes]
+            self.point_reach = _reach(self.setup.W, self.setup.n)
         #: blocks dropped by Newton (see ``drop_after`` of :func:`run_steps`), held where they were
         self.dropped = np.zeros(1 if self.dof_block is None else self.n_blocks, bool)
         self.drop_after = None
@@ -369,18 +385,24 @@ class _System:
             c = ev.contact
             cs = self.setup
             surf = cs.contact.surface
-            dup = cs.points(du.reshape(-1, 3))
             floor = -CONTACT_LANDING * self.max_move
-            pb = node_block[cs.anchor_nodes]
+            pb = self.point_block
             # c.gap is the gap or a lower bound of it, and the move changes the gap by at most |G| |s du|
             # (|G| = 1 on a plane, at most sqrt(1 + slope²) on a rough one): only nodes for which
             # gap - |G| |s du| falls below the floor can land (the others are not evaluated)
             gmax = 1.0 if isinstance(surf, Plane) else float(np.hypot(1.0, surf.slope_bound))
-            out = ~c.active & (c.gap - gmax * np.minimum(s[pb], 1.0) * np.linalg.norm(dup, axis=1) < floor)
-            if np.any(out):
-                x = cs.points(self.model.nodes + ev.z[: self.nu].reshape(-1, 3))[out]
+            m = gmax * np.minimum(s[pb], 1.0)
+            # |du| at a point is at most its reach times its block's largest move, so where even that
+            # keeps the gap above the floor the test below fails (rounding included): only the other
+            # points are interpolated and tested
+            near = np.flatnonzero(~c.active & (c.gap - m * (self.point_reach * move[pb]) < floor))
+            dup = cs.points_at(du.reshape(-1, 3), near)
+            hit = c.gap[near] - m[near] * vec3.norm(dup) < floor
+            out = near[hit]
+            if len(out):
+                x = cs.points_at(self.model.nodes + ev.z[: self.nu].reshape(-1, 3), out)
                 g, G, _ = surf.gap(x, ev.offset, hessian=False)
-                dg = np.sum(G * dup[out], axis=1)
+                dg = np.sum(G * dup[hit], axis=1)
                 b = pb[out]
                 need = (g + s[b] * dg < floor) & (dg < 0)
                 if np.any(need):
@@ -397,7 +419,10 @@ class _System:
     def evaluate(self, q, lam, zp, off, state: ContactState | None, *, tangent=True, stick=False) -> _Eval:
         z = self.T @ q + lam * self.g + zp
         u = z[: self.nu]
-        el, kb, kh = element_state(self.model, self.problem.assembler, u, tangent=tangent)
+        if tangent:
+            el, elements = element_state_later(self.model, self.problem.assembler, u)
+        else:
+            el, _, _ = element_state(self.model, self.problem.assembler, u, tangent=False)
         fz = np.zeros(len(z))
         fz[: self.nu] = el.force
         ext = lam * self.F
@@ -410,28 +435,27 @@ class _System:
             fc[: self.nu] = self.setup.to_nodes(resp.force, self.model.n_nodes).ravel()
             unsym = bool(np.any(resp.active))
         R = self.TT @ (ext + fc - fz)
-        K = None
-        if tangent:
-            K = self.problem.reduced.matrix(kb, kh)
-            if unsym and self.contact_scatter is not None:  # into K's own pattern: one bincount
-                node, entry, w, pos = self.contact_scatter
-                Kc = np.zeros((len(resp.active), 9))
-                Kc[resp.active] = resp.K.reshape(-1, 9)
-                # the entries of the active points only (each point's entries are one run of the arrays)
-                ptr = self.scatter_ptr
-                ia = np.flatnonzero(resp.active)
-                cnt = ptr[ia + 1] - ptr[ia]
-                sel = np.repeat(ptr[ia], cnt) + (np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt))
-                K.data += np.bincount(pos[sel], weights=w[sel] * Kc[node[sel], entry[sel]], minlength=K.nnz)
-            elif unsym:
-                K = K + self._contact_matrix(resp)
         scale = max(float(np.linalg.norm(el.force)), float(np.linalg.norm(ext)), float(np.linalg.norm(fc)))
-        return _Eval(q, z, R, K, kb, kh, resp, fz, fc, el.energy, scale, unsym, np.asarray(off, float))
+        tangent_of = _kept(lambda: self._tangent(elements, resp, unsym)) if tangent else None
+        return _Eval(q, z, R, tangent_of, resp, fz, fc, el.energy, scale, unsym, np.asarray(off, float))
+
+    def _tangent(self, elements, resp, unsym: bool):
+        """``(K, kb, kh)``: the reduced tangent of the elements' tangents ``elements()`` and the
+        contact response ``resp``."""
+        kb, kh = elements()
+        K = self.problem.reduced.matrix(kb, kh)
+        if unsym and self.contact_scatter is not None:  # into K's own pattern: one bincount
+            # the entries of the active points only, point after point
+            at, w, pos = self.contact_scatter.of(np.flatnonzero(resp.active))
+            K.data += np.bincount(pos, weights=w * resp.K.reshape(-1)[at], minlength=K.nnz)
+        elif unsym:
+            K = K + self._contact_matrix(resp)
+        return K, kb, kh
 
     def _contact_matrix(self, resp) -> sp.csc_matrix:
         """``Tᵀ K_c T`` of the active contact nodes (their 3 × 3 blocks), as a sparse product (the
         route when the contact blocks fall outside the tangent's pattern, and the tests' reference
-        of :func:`_contact_scatter`)."""
+        of :class:`_ContactScatter`)."""
         ia = np.flatnonzero(resp.active)
         na = len(ia)
         r = 3 * np.arange(na)[:, None] + np.arange(3)
@@ -462,13 +486,96 @@ class _System:
         return r[self.constrained]
 
 
-def _contact_scatter(Tc: sp.csr_matrix, reduced) -> tuple | None:
-    """Where the 3 × 3 contact blocks go in the reduced tangent: for every contribution
-    ``w K_c[node][entry]`` to ``Tᵀ K_c T``, its ``(node, entry, w, position)`` in the CSC data of
-    the reduced pattern (``Tc``: the rows of ``T_u`` of the contact nodes' dofs). ``None`` when a
-    contribution falls outside the pattern (then the tangent takes the sparse product)."""
-    Tc = sp.csr_matrix(Tc)
-    Tc.sort_indices()
+class _ContactScatter:
+    """Where the contact points' 3 × 3 blocks go in the reduced tangent: for every contribution
+    ``w K_c[point][entry]`` to ``Tᵀ K_c T``, its ``(entry, w, position)`` in the CSC data of the
+    reduced pattern (``Tc``: the rows of ``T_u`` of the contact points' dofs, sorted), each point's
+    contributions in one run. A point's are found the first time it is active and kept: few of a
+    skin's facet points ever touch the foam (0.4 % of a strip's)."""
+
+    def __init__(self, Tc: sp.csr_matrix, keys: np.ndarray):
+        self.Tc = Tc
+        self.keys = keys  # column-major keys col·n + row of the reduced pattern (sorted)
+        n = Tc.shape[0] // 3
+        self.start = np.full(n, -1, np.int64)  # where a point's run starts (-1: not found yet)
+        self.count = np.zeros(n, np.int64)
+        self.entry, self.w, self.pos = np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64)
+        self.last = None  # (points, the answer of of(points))
+
+    @classmethod
+    def build(cls, Tc: sp.spmatrix, reduced) -> "_ContactScatter | None":
+        """The scatter of ``Tc`` into ``reduced``'s pattern, or ``None`` when some contribution falls
+        outside it (then the tangent takes the sparse product)."""
+        Tc = sp.csr_matrix(Tc)
+        Tc.sort_indices()
+        n = Tc.shape[1]
+        indptr, indices = np.asarray(reduced.indptr, np.int64), np.asarray(reduced.indices, np.int64)
+        # a point's contributions fill S × S, S the columns of its three rows of Tc: all are in the
+        # pattern iff it holds the pattern of Σ 1_S 1_Sᵀ over the points (positive sums: no cancellation)
+        P = sp.csr_matrix((np.ones(Tc.nnz), Tc.indices, Tc.indptr[::3]), shape=(Tc.shape[0] // 3, n))
+        pattern = sp.csc_matrix((np.ones(len(indices)), indices, indptr), shape=(n, n))
+        if (sp.csc_matrix(P.T @ P) + pattern).nnz != pattern.nnz:
+            return None
+        keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr)) * n + indices
+        return cls(Tc, keys)
+
+    def of(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(at, w, pos)`` of the contributions of ``points`` (ascending), point after point: ``at``
+        the entry's place in the blocks ``(len(points), 3, 3)`` of those points, flattened. The last
+        answer is kept: Newton's iterates often share their active set."""
+        if self.last is not None and np.array_equal(points, self.last[0]):
+            return self.last[1]
+        new = points[self.start[points] < 0]
+        if len(new):
+            self._add(new)
+        cnt = self.count[points]
+        sel = _runs(self.start[points], cnt)
+        out = 9 * np.repeat(np.arange(len(points)), cnt) + self.entry[sel], self.w[sel], self.pos[sel]
+        self.last = (points.copy(), out)
+        return out
+
+    def _add(self, points: np.ndarray) -> None:
+        node, entry, w, pos = _contact_scatter(self.Tc[(3 * points[:, None] + np.arange(3)).ravel()], self.keys)
+        cnt = np.bincount(node, minlength=len(points))
+        self.start[points] = len(self.entry) + np.cumsum(cnt) - cnt
+        self.count[points] = cnt
+        self.entry = np.concatenate([self.entry, entry])
+        self.w = np.concatenate([self.w, w])
+        self.pos = np.concatenate([self.pos, pos])
+
+
+def _runs(start: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """The indices of the runs ``start[i] .. start[i] + count[i] - 1``, one after the other."""
+    return np.repeat(start, count) + (np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count))
+
+
+#: Relative margin of :func:`_reach` over the round-off of the interpolated moves it bounds (~1e-15).
+REACH_MARGIN: float = 1e-9
+
+
+def _reach(W, n: int) -> np.ndarray:
+    """Per contact point, a bound of its move over its block's largest nodal move component
+    (``max |du_i|``): ``√3 Σ_j |W_pj|`` (``√3`` at a node), with :data:`REACH_MARGIN` to spare."""
+    w = np.ones(n) if W is None else np.asarray(abs(W).sum(axis=1)).reshape(-1)
+    return (1.0 + REACH_MARGIN) * np.sqrt(3.0) * w
+
+
+def _kept(f: Callable) -> Callable:
+    """``f`` called once, at the first call; its value returned to every call."""
+    kept = []
+
+    def once():
+        if not kept:
+            kept.append(f())
+        return kept[0]
+
+    return once
+
+
+def _contact_scatter(Tc: sp.csr_matrix, keys: np.ndarray) -> tuple:
+    """For every contribution ``w K_c[point][entry]`` of the points of ``Tc`` (sorted CSR, three rows per
+    point) to ``Tᵀ K_c T``, its ``(point, entry, w, position)``: the position in the CSC data of the
+    pattern whose column-major ``keys`` are given (every contribution is in it: :class:`_ContactScatter`)."""
     nc = Tc.shape[0] // 3
     node = np.repeat(np.arange(nc), 9)
     entry = np.tile(np.arange(9), nc)
@@ -482,14 +589,9 @@ def _contact_scatter(Tc: sp.csr_matrix, reduced) -> tuple | None:
     b = Tc.indptr[c[src]] + local % rl[c[src]]
     row, col = Tc.indices[a], Tc.indices[b]
     w = Tc.data[a] * Tc.data[b]
-    # position of (row, col) in the CSC pattern, whose column-major keys col·n + row are sorted
     n = Tc.shape[1]
-    indptr, indices = np.asarray(reduced.indptr, np.int64), np.asarray(reduced.indices, np.int64)
-    keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr)) * n + indices
-    want = col.astype(np.int64) * n + row
-    pos = np.minimum(np.searchsorted(keys, want), max(len(keys) - 1, 0))
-    if len(want) and (not len(keys) or np.any(keys[pos] != want)):
-        return None
+    # position of (row, col) in the CSC pattern, whose column-major keys col·n + row are sorted
+    pos = np.searchsorted(keys, col.astype(np.int64) * n + row)
     return node[src], entry[src], w, pos
 
 
@@ -679,6 +781,21 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
     -------
     ContactHistory (``completed = False`` and a ``message`` if the run stopped early).
     """
+    return run_branches(model, bcs, steps, [()], contact=contact, z0=z0, progress=progress, stepping=stepping,
+                        inertia=inertia, batch=batch)[0]
+
+
+def run_branches(model, bcs: Sequence[object], trunk: Sequence[Step], branches: Sequence[Sequence[Step]], *,
+                 contact: Contact | None = None, z0: np.ndarray | None = None, progress: Callable | None = None,
+                 stepping: Stepping = CONTACT, inertia: Inertia = Inertia(),
+                 batch: Batch | None = None) -> list[ContactHistory]:
+    """The histories of ``run_steps(model, bcs, trunk + branch)`` for every branch (a list of steps) of
+    ``branches``, with the system set up once and the trunk solved once: each branch runs from a copy of
+    the trunk's end (its state, records, dropped blocks), so its history is the same as that run's. A
+    branch moves only dofs that the trunk moves (a ``Step.move`` of 0 in the trunk holds a dof that a
+    branch moves), as the system's prescribed dofs are the trunk's. Parameters as :func:`run_steps`;
+    ``progress`` is called with the history of the trunk, then of the branch being run.
+    """
     if not isinstance(stepping, Stepping):
         raise bad_value("stepping", "a kiriskin.sim.stepping.Stepping", stepping)
     if not isinstance(inertia, Inertia):
@@ -687,12 +804,18 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
     crossing, density, thickness, mass = inertia.crossing, inertia.density, inertia.thickness, inertia.mass
     blocks = None if batch is None else batch.blocks
     damp_cycles = {"cycles": True, "off": False, "retry": "retry"}[stepping.damping]
-    steps = list(steps)
+    steps = _steps(trunk, "steps")
     if not steps:
         raise bad_value("steps", "at least one Step", steps)
-    for i, s in enumerate(steps):
-        if not isinstance(s, Step):
-            raise bad_value(f"steps[{i}]", "a Step", s)
+    forks = [_steps(b, f"branches[{i}]") for i, b in enumerate(branches)]
+    if not forks:
+        raise bad_value("branches", "at least one list of steps", branches)
+    held = {(n, a) for s in steps for n, a, _ in s.move}
+    for i, b in enumerate(forks):
+        extra = {(n, a) for s in b for n, a, _ in s.move} - held
+        if extra:
+            raise bad_value(f"branches[{i}]", "moves of dofs the trunk moves (a move of 0 there holds one)",
+                            sorted(extra)[0])
     sy = _System(model, bcs, steps, contact, z0, blocks)
     sy.damp_mode = damp_cycles
     sy.damp_cycles = damp_cycles is True
@@ -733,7 +856,74 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
         cur = _commit(sy, cur, ev, at_rest=True)
     _record(sy, hist, cur, 0, 0, its, res, False)
     t_step0 = 0.0
-    for si, s in enumerate(steps):
+    cur, t_step0 = _advance(sy, hist, cur, steps, 0, t_step0, tol=tol, max_iter=max_iter, max_cuts=max_cuts,
+                            crossing=crossing, get_mass=get_mass, progress=progress)
+    out = []
+    fork = _Fork(sy, hist, cur) if len(forks) > 1 else None
+    for b in forks:
+        if fork is not None:
+            hist, cur = fork.start(sy)
+        if hist.completed:
+            cur, _ = _advance(sy, hist, cur, b, len(steps), t_step0, tol=tol, max_iter=max_iter, max_cuts=max_cuts,
+                              crossing=crossing, get_mass=get_mass, progress=progress)
+        hist.dropped_blocks = (np.flatnonzero(sy.dropped) if sy.dof_block is not None
+                               else np.zeros(0, np.int64))
+        out.append(hist.finish(None))
+    return out
+
+
+def _steps(steps, name: str) -> list:
+    """``steps`` as a list, each checked to be a :class:`Step` (``name`` in the error)."""
+    steps = list(steps)
+    for i, s in enumerate(steps):
+        if not isinstance(s, Step):
+            raise bad_value(f"{name}[{i}]", "a Step", s)
+    return steps
+
+
+class _Fork:
+    """The end of a trunk (:func:`run_branches`): copies of its cursor, history and of the system's
+    mutable parts (the dropped blocks, the damping mode, the rough surface's height memo), from
+    which every branch starts afresh."""
+
+    def __init__(self, sy, hist: ContactHistory, cur: _Cursor):
+        self.hist, self.cur = _copy_history(hist), _copy_cursor(cur)
+        self.dropped, self.damp_cycles = sy.dropped.copy(), sy.damp_cycles
+        self.heights = _copy_memo(sy.setup.heights) if sy.setup is not None else None
+
+    def start(self, sy) -> tuple[ContactHistory, _Cursor]:
+        """The trunk's end for one branch: its own history and cursor; the system reset to the trunk's end."""
+        sy.dropped[:] = self.dropped
+        sy.damp_cycles = self.damp_cycles
+        if sy.setup is not None:
+            sy.setup.heights.clear()
+            sy.setup.heights.update(_copy_memo(self.heights))
+        return _copy_history(self.hist), _copy_cursor(self.cur)
+
+
+def _copy_memo(memo: dict) -> dict:
+    return {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in memo.items()}
+
+
+def _copy_history(hist: ContactHistory) -> ContactHistory:
+    """A history whose record lists are its own (the records themselves are never changed)."""
+    return replace(hist, **{f.name: list(getattr(hist, f.name)) for f in fields(hist)
+                            if isinstance(getattr(hist, f.name), list)})
+
+
+def _copy_cursor(cur: _Cursor) -> _Cursor:
+    """A cursor whose arrays and contact state are its own (its evaluation is shared: never changed)."""
+    st = cur.state
+    state = None if st is None else ContactState(st.anchor.copy(), st.sliding.copy(), st.lam.copy())
+    return replace(cur, q=cur.q.copy(), zp=cur.zp.copy(), off=np.array(cur.off, float), state=state,
+                   v=cur.v.copy(), a=cur.a.copy(), ev_res=list(cur.ev_res))
+
+
+def _advance(sy, hist: ContactHistory, cur: _Cursor, steps, first: int, t_step0: float, *, tol, max_iter,
+             max_cuts, crossing, get_mass, progress) -> tuple[_Cursor, float]:
+    """Run ``steps`` (numbered from ``first``) from ``cur``, recording into ``hist``: the cursor and the
+    time reached (``hist.completed`` is False if a step stopped)."""
+    for si, s in enumerate(steps, start=first):
         if sy.setup is not None and sy.setup.contact.kinetic_persists and cur.state is not None:
             # a step changes the motion (a stroke's reversal, the approach's end): the sliding stops
             cur.state = _at_rest(cur.state)
@@ -803,8 +993,7 @@ def run_steps(model, bcs: Sequence[object], steps: Sequence[Step], *, contact: C
             log.warning(hist.message)
             break
         t_step0 += duration
-    hist.dropped_blocks = np.flatnonzero(sy.dropped) if sy.dof_block is not None else np.zeros(0, np.int64)
-    return hist.finish(None)
+    return cur, t_step0
 
 
 #: The attempts of an increment with ``damping="retry"``, in order: damped Newton steps or not,
