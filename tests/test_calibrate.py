@@ -294,3 +294,19 @@ def test_a_shell_curve_is_data(ccx, tmp_path, capsys):
     assert rc == 0, err
     r = json.loads(out)
     assert r["parameters"]["fold_k"] > 0 and r["rms_N"] >= 0 and r["evaluations"] >= 2
+
+
+def test_friction_reads_a_crease_law_preset(tmp_path, capsys):
+    """A preset file with the first-principles crease (`[model] crease_k`) drags the skin with it, as
+    docs/friction.md says."""
+    from kiriskin.friction.params import SKIN_PRESET
+    from kiriskin.friction.strip import predict_strip
+    from kiriskin.specimen.material import PETG_CREASE_K
+
+    f = tmp_path / "crease.toml"
+    f.write_text(f"[model]\ncrease_k = {PETG_CREASE_K}\n")
+    rc, out, err = _cli(["-q", "friction", "AN", "--strip", "--json", "--preset", str(f)], capsys)
+    assert rc == 0, err
+    got = json.loads(out.splitlines()[-1])
+    want = predict_strip([catalogue.get("AN")], preset=SKIN_PRESET.with_(crease_k=PETG_CREASE_K)).to_dicts()[0]
+    assert got["anisotropy"] == want["anisotropy"] and got["normal_N"] == want["normal_N"]

@@ -231,14 +231,14 @@ def run(args) -> int:
 
 def _preset(args):
     """The skin's preset: :data:`~kiriskin.friction.params.SKIN_PRESET` with ``--ridge-ratio`` put in;
-    with ``--preset FILE`` the file's material, size and fold calibration (``fold_k``, ``length_scale``:
-    a calibrated skin) — the drag's own modelling choices (every fold sprung, N5B8 panels) stay."""
+    with ``--preset FILE`` the file's material, size and fold calibration (``fold_k``, ``crease_k``,
+    ``length_scale``: a calibrated skin, or the first-principles crease) — the drag's own modelling choices (every fold sprung, N5B8 panels) stay."""
     from kiriskin.cli._specimen import preset_file_of
     from kiriskin.friction.params import SKIN_PRESET
 
     base, file = SKIN_PRESET, preset_file_of(args)
     if file is not None:
-        base = base.with_(material=file.material, L=file.L, fold_k=file.model.fold_k,
+        base = base.with_(material=file.material, L=file.L, fold_k=file.model.fold_k, crease_k=file.model.crease_k,
                           length_scale=file.model.length_scale)
     return base.overridden(ridge_ratio=args.ridge_ratio)
 

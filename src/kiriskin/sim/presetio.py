@@ -7,25 +7,31 @@ The file has the preset's ``name``, ``L`` (mm) and ``tube_section``, and the tab
 (:class:`~kiriskin.sim.calibration.BarHinge`) and, for a fabricated tube, ``[compliance]``
 (:class:`~kiriskin.specimen.Compliance`). A ``[calibration]`` table (what was fitted to which
 data) is kept as a record and not read into the preset. A key the preset does not have is an
-error naming it; every value is validated by the objects it goes into.
+error naming it; every value is validated by the objects it goes into. A key left out keeps the
+value of the named kind of skin the material makes (:data:`~kiriskin.sim.calibration.PETG_PANELS`
+with stiffening panels, :data:`~kiriskin.sim.calibration.PETG_NO_PANELS` without), so a file of one
+line under ``[model]`` changes that one thing.
 
 >>> from kiriskin.sim.calibration import PETG_SPECIMEN
 >>> p = PETG_SPECIMEN.with_(fold_k=0.0123)
 >>> back = preset_from_toml(preset_to_toml(p))
 >>> back == p, back.model.fold_k
 (True, 0.0123)
+>>> q = preset_from_toml("[model]\\ncrease_k = 0.01917\\n")
+>>> q.model == PETG_PANELS.model.with_(crease_k=0.01917)
+True
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 from kiriskin.errors import DesignFileError
 from kiriskin.fileio import atomic_open
-from kiriskin.sim.calibration import BarHinge, Preset
+from kiriskin.sim.calibration import PETG_NO_PANELS, PETG_PANELS, BarHinge, Preset
 from kiriskin.specimen.material import Compliance, Material
 
 #: The top-level keys of a preset file (beside its tables).
@@ -83,7 +89,8 @@ def write_preset(preset: Preset, path: str | Path, record: dict | None = None) -
     return Path(path)
 
 
-def _make(cls, key: str, table, source: str):
+def _make(cls, key: str, table, source: str, base=None):
+    """The object of a table: ``base`` (or the class's defaults) with the table's keys put in."""
     if not isinstance(table, dict):
         raise DesignFileError(f"{source}: [{key}] must be a table, got {table!r}")
     known = {f.name for f in fields(cls)}
@@ -92,7 +99,7 @@ def _make(cls, key: str, table, source: str):
             raise DesignFileError(f"{source}: [{key}] has no key {k!r} (known: {', '.join(sorted(known))})")
     values = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
     try:
-        return cls(**values)
+        return replace(base, **values) if base is not None else cls(**values)
     except TypeError as exc:
         raise DesignFileError(f"{source}: [{key}]: {exc}") from None
 
@@ -112,10 +119,13 @@ def preset_from_toml(text: str, source: str = "preset") -> Preset:
     if "model" not in data:
         raise DesignFileError(f"{source}: a preset file needs a [model] table (the bar-and-hinge model)")
     try:
-        parts = {key: _make(cls, key, data[key], source) for key, cls in TABLES.items() if key in data}
+        material = _make(Material, "material", data["material"], source) if "material" in data else Material()
+        kind = PETG_PANELS if material.has_panels else PETG_NO_PANELS  # what a key left out keeps
+        model = _make(BarHinge, "model", data["model"], source, base=kind.model)
+        compliance = _make(Compliance, "compliance", data["compliance"], source) if "compliance" in data else None
         top = {k: data[k] for k in TOP_KEYS if k in data}
-        return Preset(top.pop("name", Path(source).stem), parts.get("material", Material()), parts["model"],
-                      compliance=parts.get("compliance"), **top)
+        top.setdefault("tube_section", kind.tube_section)
+        return Preset(top.pop("name", Path(source).stem), material, model, compliance=compliance, **top)
     except DesignFileError:
         raise
     except KiriskinError as exc:
