@@ -310,3 +310,23 @@ def test_friction_reads_a_crease_law_preset(tmp_path, capsys):
     got = json.loads(out.splitlines()[-1])
     want = predict_strip([catalogue.get("AN")], preset=SKIN_PRESET.with_(crease_k=PETG_CREASE_K)).to_dicts()[0]
     assert got["anisotropy"] == want["anisotropy"] and got["normal_N"] == want["normal_N"]
+
+
+@pytest.mark.slow
+def test_two_parameters_that_act_alike_are_flagged(caplog):
+    """fold_k and crease_factor on a fabricated 2 x 4 SN tube to 3 mm (its force is the folds'): the fit still
+    finds the truth's fold_k and the data's crease_factor, and says the two are almost interchangeable and
+    that crease_factor's interval spans its range."""
+    from kiriskin.specimen import Compliance, Tube
+
+    spec = Specimen(catalogue.get("SN"), Tube(2, 4), compliance=Compliance())
+    preset = preset_for(spec)
+    k_true = 1.5 * default_fold_k(spec, preset)
+    data = reduce_tension(_trials(spec, preset, k_true, u_max=3.0, seed=3), step=0.25e-3)
+    with caplog.at_level(logging.WARNING, logger="kiriskin.calibrate.fit"):
+        c = calibrate(spec, data, fit=("fold_k", "crease_factor"), with_default=False)
+    assert c.parameters["fold_k"] == pytest.approx(k_true, rel=0.1)
+    assert c.parameters["crease_factor"] == pytest.approx(0.5, abs=0.1)
+    assert any("act almost alike" in w for w in c.warnings)
+    assert c.ci95["crease_factor"] == (pytest.approx(0.02), pytest.approx(1.0))
+    assert any("cut to it" in w for w in c.warnings)

@@ -81,6 +81,9 @@ FIT_TOL: float = 1e-3
 BOUND_TOL: float = 1e-3
 #: The interval's confidence.
 CONFIDENCE: float = 0.95
+#: Two fitted parameters whose estimates correlate beyond this (|r| in the Gauss–Newton covariance
+#: ``(JᵀJ)⁻¹``) act almost alike on the force: a warning.
+CORRELATION_WARN: float = 0.99
 
 
 @dataclass(frozen=True)
@@ -325,10 +328,25 @@ def calibrate(specimen: Specimen, data: TensionResult, *, fit: Sequence[str] = (
     ci = None
     if n >= 2 and full_rank:
         half = float(student.ppf(0.5 + CONFIDENCE / 2, n - 1)) * xs.std(axis=1, ddof=1) / math.sqrt(n)
-        ci = {k: (float(scales[k][1](x[i] - half[i])), float(scales[k][1](x[i] + half[i])))
-              for i, k in enumerate(names)}
+        ci = {}
+        for i, k in enumerate(names):
+            a, b = x[i] - half[i], x[i] + half[i]
+            if a < lo[i] or b > hi[i]:  # past the parameter's range: the data do not determine it there
+                warnings.append(f"the 95 % interval of {k} reaches past its range and is cut to it: the trials' "
+                                "scatter does not determine it")
+                a, b = max(a, lo[i]), min(b, hi[i])
+            ci[k] = (float(scales[k][1](a)), float(scales[k][1](b)))
     elif n < 2:
         warnings.append("one trial: no trial-to-trial scatter, so no interval")
+    if full_rank and len(names) > 1:  # nearly interchangeable parameters: their correlation in (JᵀJ)⁻¹
+        cov = np.linalg.inv(J[ok].T @ J[ok])
+        d = np.sqrt(np.diag(cov))
+        corr = cov / np.outer(d, d)
+        for i in range(len(names)):
+            for j in range(i + 1, len(names)):
+                if abs(corr[i, j]) > CORRELATION_WARN:
+                    warnings.append(f"{names[i]} and {names[j]} act almost alike on the force (correlation "
+                                    f"{corr[i, j]:+.4f}): the data hardly tell them apart")
 
     model_N = curve(fitted)
     start_N = curve(values_of(x0))
