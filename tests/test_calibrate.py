@@ -330,3 +330,20 @@ def test_two_parameters_that_act_alike_are_flagged(caplog):
     assert any("act almost alike" in w for w in c.warnings)
     assert c.ci95["crease_factor"] == (pytest.approx(0.02), pytest.approx(1.0))
     assert any("cut to it" in w for w in c.warnings)
+
+
+@pytest.mark.slow
+def test_the_docs_shell_example_is_what_the_commands_print(ccx, tmp_path, capsys, monkeypatch):
+    text = (ROOT / "docs" / "calibrate.md").read_text(encoding="utf-8")
+    begin, end = "<!-- calibrate-shell:begin -->\n", "<!-- calibrate-shell:end -->"
+    block = text[text.index(begin) + len(begin):text.index(end)].strip().strip("`").strip().splitlines()
+    monkeypatch.chdir(tmp_path)
+    fe_cmd = block[0].removeprefix("$ kiriskin ").split()
+    assert fe_cmd[:2] == ["fe", "SN"]
+    rc, _, err = _cli(["-q"] + fe_cmd, capsys)
+    assert rc == 0, err
+    cal_cmd = block[1].removeprefix("$ kiriskin ").split()
+    rc, out, err = _cli(["-q"] + cal_cmd, capsys)
+    assert rc == 0, err
+    head, _, seconds = out.splitlines()[0].rpartition(", ")
+    assert seconds.endswith(" s") and head == block[2]

@@ -40,11 +40,14 @@ def plot_calibration(c: Calibration, path: str | Path, *, synthetic: bool = Fals
     ax, ar = fig.subplots(1, 2, gridspec_kw={"width_ratios": (3, 2)})
     g = np.concatenate([[0.0], c.grid_mm])
     zero = lambda f: np.concatenate([[0.0], f])  # noqa: E731 (every curve starts unloaded)
-    for i, f in enumerate(c.data_N):
+    for i, f in enumerate(c.data_N if c.data_N.shape[0] > 1 else ()):
         ax.plot(g, zero(f), color="0.65", lw=0.7, label="trials" if i == 0 else None, zorder=1)
-    ax.fill_between(g, zero(c.mean_N - c.sd_N), zero(c.mean_N + c.sd_N), color=_DATA, alpha=0.22, lw=0,
-                    label="mean ± SD of the trials", zorder=2)
-    ax.plot(g, zero(c.mean_N), color=_DATA, lw=1.8, label=f"mean of {c.data_N.shape[0]} trials", zorder=3)
+    n = c.data_N.shape[0]
+    if n > 1:
+        ax.fill_between(g, zero(c.mean_N - c.sd_N), zero(c.mean_N + c.sd_N), color=_DATA, alpha=0.22, lw=0,
+                        label="mean ± SD of the trials", zorder=2)
+    ax.plot(g, zero(c.mean_N), color=_DATA, lw=1.8, label=f"mean of {n} trials" if n > 1 else "the trial",
+            zorder=3)
     if c.default_N is not None:
         ax.plot(g, zero(c.default_N), ":", color=_DEFAULT, lw=1.5, label="model, uncalibrated preset", zorder=4)
     ax.plot(g, zero(c.start_N), "--", color=_START, lw=1.1, label="model at the fit's start", zorder=4)
@@ -54,8 +57,10 @@ def plot_calibration(c: Calibration, path: str | Path, *, synthetic: bool = Fals
     ax.set(xlabel="displacement (mm)", ylabel="force (N)", title=f"{c.design}, {c.layout}")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
-    ar.fill_between(c.grid_mm, -c.sd_N, c.sd_N, color=_DATA, alpha=0.22, lw=0, label="± SD of the trials")
-    ar.plot(c.grid_mm, c.model_N - c.mean_N, color=_FIT, lw=1.6, label=f"fitted − mean (RMS {c.rms_N:.3g} N)")
+    if n > 1:
+        ar.fill_between(c.grid_mm, -c.sd_N, c.sd_N, color=_DATA, alpha=0.22, lw=0, label="± SD of the trials")
+    ar.plot(c.grid_mm, c.model_N - c.mean_N, color=_FIT, lw=1.6,
+            label=f"fitted − {'mean' if n > 1 else 'trial'} (RMS {c.rms_N:.3g} N)")
     ar.axhline(0.0, color="k", lw=0.6)
     ar.set(xlabel="displacement (mm)", ylabel="residual (N)", title="residual")
     ar.grid(alpha=0.3)
