@@ -398,7 +398,7 @@ def test_the_drag_figure_says_what_its_colours_are_and_clips_no_title(runs):
 @pytest.mark.slow
 def test_the_crease_law_keeps_the_symmetric_tubes_symmetric_and_the_rod_balanced(crease_runs):
     for n, p in crease_runs.items():
-        assert p.opened and p.completed, (n, p.message)
+        assert p.opened and not p.message, (n, p.message)
         np.testing.assert_allclose(p.force_N, -p.friction_N, atol=1e-6 * np.max(np.abs(p.force_N)))
     for n in ("SN", "SP"):
         p = crease_runs[n]

@@ -16,15 +16,19 @@ default options.
 * cell / sheet: ``step, force_N, stress_MPa, eps_x, eps_y, theta_rad, h1_over_L .. h4_over_L``;
   ``stress_MPa`` is ``force / (2 Lx t)``, ``theta_rad`` the mean measured panel rotation,
   ``h<i>_over_L`` the mean tip height of hinge type ``i`` over ``L`` (types 1, 3 over ``Ly``,
-  2, 4 over ``Lx``). The shell model's rows add ``distortion_mm`` (for every layout).
+  2, 4 over ``Lx``). The shell model's rows add ``distortion_mm`` and ``displacement_mm`` (the
+  measured displacement, for every layout).
 * tube (bar-and-hinge): ``step, displacement_mm, force_N, radial_mid_mm`` then ``theta_rad``,
   ``distortion_mm`` (median over the panels of their distance from a rigid motion).
-* the bar-and-hinge rows end with the energy by element kind (``E_<kind>_Nmm``).
+* the bar-and-hinge rows go on with the energy by element kind (``E_<kind>_Nmm``), then, for cells and
+  sheets, ``displacement_mm`` (the measured displacement: a cell's ``εx · 2Lx`` from its seeded
+  reference), and end with ``negative_eigenvalues`` where the run counted them (each state's stability,
+  :mod:`kiriskin.sim.stability`).
 
 >>> import numpy as np
 >>> o = Observations.of(np.arange(2), force=np.array([0.0, 1.5]), backend="calculix")
->>> table(o, "cell")[0][-1], bool(np.isnan(o.radial_mid).all())
-('distortion_mm', True)
+>>> table(o, "cell")[0][-2:], bool(np.isnan(o.radial_mid).all())
+(['distortion_mm', 'displacement_mm'], True)
 """
 
 from __future__ import annotations
