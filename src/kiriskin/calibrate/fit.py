@@ -73,7 +73,7 @@ PARAMETERS: dict[str, Parameter] = {
 }
 #: Forward-difference step of the Jacobian in the scaled variables (1 % of fold_k, 1 % of a range).
 DIFF_STEP: float = 0.01
-#: Default cap on the model runs of one fit.
+#: Default cap on the model runs of the fit's iterations (its interval and the uncalibrated run come on top).
 MAX_RUNS: int = 40
 #: Relative tolerances of the fit (``least_squares``' ``xtol`` and ``ftol``).
 FIT_TOL: float = 1e-3
@@ -286,8 +286,10 @@ def calibrate(specimen: Specimen, data: TensionResult, *, fit: Sequence[str] = (
     def residual(x):
         return curve(values_of(x)) - mean
 
+    # least_squares counts the residual's evaluations, not those of its finite-difference Jacobian
+    # (one run per parameter each): an iteration costs 1 + len(names) model runs
     res = least_squares(residual, x0, bounds=(lo, hi), method="trf", diff_step=DIFF_STEP,
-                        x_scale=1.0, xtol=FIT_TOL, ftol=FIT_TOL, max_nfev=max_runs)
+                        x_scale=1.0, xtol=FIT_TOL, ftol=FIT_TOL, max_nfev=max(2, max_runs // (1 + len(names))))
     x = res.x
     fitted = values_of(x)
     warnings: list[str] = []
@@ -296,7 +298,7 @@ def calibrate(specimen: Specimen, data: TensionResult, *, fit: Sequence[str] = (
         warnings.append(f"{k} ended at a bound of its range ({fitted[k]:.4g} {PARAMETERS[k].unit}): the data ask "
                         "for more than this parameter can give; its interval is not meaningful")
     if res.status == 0:
-        warnings.append(f"the fit used its {max_runs} model runs without converging (max_runs)")
+        warnings.append(f"the fit stopped at its cap of about {max_runs} model runs without converging (max_runs)")
 
     # the interval's Jacobian: forward differences at the optimum (backward at an upper bound) on the grid
     # points every run of it reached (a run that stops short holds its force: no derivative there)
