@@ -18,10 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from kiriskin.errors import bad_value
-from kiriskin.sim.ordering import SparseCholesky
+from kiriskin.sim.ordering import SparseCholesky, ldl_pivots
 from kiriskin.sim.problem import Problem, SolverError, _cholesky_pattern, _on_pattern
 from kiriskin.tolerances import SOLVER_DISP_RTOL, SOLVER_FORCE_FLOOR, SOLVER_FORCE_RTOL, SOLVER_LENGTH_FLOOR
 
@@ -270,13 +269,6 @@ def lu_pivots_positive(K: sp.spmatrix, perm: np.ndarray) -> bool:
     Without row exchanges the LU of a symmetric matrix is ``L D Lᵀ`` with ``U = D Lᵀ``, and by
     Sylvester's law of inertia ``K`` is positive definite iff every pivot ``U_jj`` is positive. A
     factorisation that exchanged rows anyway (an exactly zero pivot) or failed says "not positive
-    definite"."""
-    Kp = sp.csc_matrix(K)[perm][:, perm].tocsc()
-    n = Kp.shape[0]
-    try:
-        lu = spla.splu(Kp, permc_spec="NATURAL", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
-    except RuntimeError:
-        return False
-    if not np.array_equal(lu.perm_r, np.arange(n)) or not np.array_equal(lu.perm_c, np.arange(n)):
-        return False
-    return bool(np.all(lu.U.diagonal() > 0))
+    definite" (:func:`~kiriskin.sim.ordering.ldl_pivots`)."""
+    d = ldl_pivots(K, perm)
+    return d is not None and bool(np.all(d > 0))

@@ -109,11 +109,11 @@ def solve_newton(problem: Problem, lam_end: float, stepping: Stepping = NEWTON, 
                 rec.message = f"stopped at lambda={lam:.6g}: {exc}"
                 return rec.finish(completed=False)
             continue
-        switch = None
+        switch = negative = None
         if s.branch == "stable" and rec.stability and rec.negative:
-            q_new, ev_new, switch = _to_stable_branch(problem, rec, q_new, lam + step, ev_new, tol, floors)
+            q_new, ev_new, switch, negative = _to_stable_branch(problem, rec, q_new, lam + step, ev_new, tol, floors)
         q, ev, lam = q_new, ev_new, lam + step
-        rec.add(lam, ev, its, switch=switch)
+        rec.add(lam, ev, its, switch=switch, negative=negative)
         cuts = 0
         if its <= fast_iter:
             dlam = sign * min(abs(dlam) * grow, abs(nominal) * 4)
@@ -126,24 +126,26 @@ def _to_stable_branch(problem: Problem, rec: PathRecorder, q, lam: float, ev, to
                       floors: tuple[float, float]):
     """``branch="stable"``: a state with more negative eigenvalues than the last recorded one lies past a
     bifurcation; the stable branch there (:func:`kiriskin.sim.stability.switch_branch`) replaces it, with the
-    record of the switch. Returns ``(q, evaluation, switch or None)``."""
+    record of the switch. Returns ``(q, evaluation, switch or None, its count of negative eigenvalues)``
+    (the count handed on to the recorder, which need not count again)."""
     from kiriskin.sim.stability import crossing, negative_eigenvalues, switch_branch
 
     before = rec.negative[-1]
     n = negative_eigenvalues(problem, ev.tangent)
     if before < 0 or n <= before:
-        return q, ev, None
+        return q, ev, None, n
     c = crossing(problem, rec._tangent, ev.tangent)
     if c is None:
-        return q, ev, None
+        return q, ev, None, n
     sw = switch_branch(problem, q, lam, ev, c["mode_free"], tol=tol, floors=floors)
     if sw is None:
         log.info("no stable branch found past the bifurcation at lambda=%.6g: the primary branch goes on", lam)
-        return q, ev, None
+        return q, ev, None, n
     q1, ev1, its, pi0, pi1 = sw
     log.info("bifurcation at lambda=%.6g: moved to the stable branch (potential %.6g, primary %.6g; %d iterations)",
              lam, pi1, pi0, its)
-    return q1, ev1, {"crossing": c, "negative_primary": n, "potential_primary": pi0, "potential_branch": pi1}
+    # switch_branch keeps only stable states: the count is 0
+    return q1, ev1, {"crossing": c, "negative_primary": n, "potential_primary": pi0, "potential_branch": pi1}, 0
 
 
 def _jump(problem: Problem, q: np.ndarray, lam: float, ev, step: float, jump: str, tol: Tolerances,

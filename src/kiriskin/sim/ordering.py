@@ -75,6 +75,22 @@ class SymmetricLU:
         return x
 
 
+def ldl_pivots(K: sp.spmatrix, perm: np.ndarray) -> np.ndarray | None:
+    """The pivots ``D`` of ``K[p][:, p] = L D Lᵀ`` for a symmetric ``K``: the diagonal of SuperLU's ``U``
+    in symmetric mode with no pivoting (without row exchanges ``U = D Lᵀ``); by Sylvester's law of
+    inertia their signs are those of ``K``'s eigenvalues. ``None`` when the factorisation fails or
+    exchanged rows anyway (an exactly zero pivot)."""
+    Kp = sp.csc_matrix(K)[perm][:, perm].tocsc()
+    n = Kp.shape[0]
+    try:
+        lu = spla.splu(Kp, permc_spec="NATURAL", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    except RuntimeError:
+        return None
+    if not np.array_equal(lu.perm_r, np.arange(n)) or not np.array_equal(lu.perm_c, np.arange(n)):
+        return None
+    return lu.U.diagonal()
+
+
 def cvxopt_module():
     """The ``cvxopt`` package with its CHOLMOD module loaded, or ``None`` if it is not installed."""
     try:

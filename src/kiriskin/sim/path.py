@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kiriskin.sim.assembly import energy_by_group
-from kiriskin.sim.stability import negative_eigenvalues
+from kiriskin.sim.stability import critical_points, crossing, negative_eigenvalues
 
 
 @dataclass(frozen=True)
@@ -81,17 +81,16 @@ class PathRecorder:
     switches: dict = field(default_factory=dict)  # increment -> a branch switch (kiriskin.sim.stability)
     _tangent: object = None  # the last recorded state's tangent (the critical point's "before")
 
-    def add(self, lam, ev, its, switch: dict | None = None) -> None:
+    def add(self, lam, ev, its, switch: dict | None = None, negative: int | None = None) -> None:
         """Record a converged state. ``switch``: the state is the stable branch a bifurcation led to
-        (:func:`kiriskin.sim.stability.switch_branch`): its record, with the primary state's ``crossing``."""
+        (:func:`kiriskin.sim.stability.switch_branch`): its record, with the primary state's ``crossing``.
+        ``negative``: the state's count of negative eigenvalues if the caller has it already."""
         if switch is not None:
             switch = dict(switch)
             self.modes[len(self.lam)] = switch.pop("crossing")
             self.switches[len(self.lam)] = switch
         if self.stability and ev.tangent is not None:
-            from kiriskin.sim.stability import crossing
-
-            n = negative_eigenvalues(self.problem, ev.tangent)
+            n = negative_eigenvalues(self.problem, ev.tangent) if negative is None else int(negative)
             if switch is None and self.negative and n >= 0 and self.negative[-1] >= 0 and n != self.negative[-1]:
                 c = crossing(self.problem, self._tangent, ev.tangent)
                 if c is not None:
@@ -115,8 +114,6 @@ class PathRecorder:
                             np.array(self.theta[-1:]), negative=np.array(self.negative[-1:], np.int64))
 
     def finish(self, completed: bool) -> SolutionPath:
-        from kiriskin.sim.stability import critical_points
-
         keys = self.energy[0].keys() if self.energy else ()
         negative = np.array(self.negative, np.int64)
         critical = critical_points(self.lam, negative, self.jumps, self.modes, self.switches) if len(negative) else ()

@@ -10,9 +10,10 @@ increments the path has crossed a **critical point** (:func:`critical_points`):
   arc-length control, where λ is free);
 * a **jump** when the increment was reached by a jump past a snap (``SolutionPath.jumps``);
 * otherwise a **bifurcation**: an eigenvalue crosses zero while the load factor goes on — another
-  equilibrium branch meets the path there. The path followed is the primary one (kiriskin does not
-  switch branches); past a bifurcation to a positive count it is **unstable**, a branch that a
-  test, with its imperfections, leaves.
+  equilibrium branch meets the path there. Newton follows the primary branch on by default; past a
+  bifurcation to a positive count it is **unstable**, a branch that a test, with its imperfections,
+  leaves. With ``Stepping(branch="stable")`` it moves to the stable branch there
+  (:func:`switch_branch`).
 
 The count: CHOLMOD's ``LLᵀ`` (with ``cvxopt``) accepts a positive definite ``K`` — 0, no more
 work; otherwise an ``LDLᵀ`` in the problem's order (SuperLU's LU of ``K[p][:, p]`` with no
@@ -34,24 +35,20 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from kiriskin.sim.ordering import ldl_pivots
+
 #: Kinds of critical points.
 KINDS: tuple[str, ...] = ("limit", "bifurcation", "jump")
 
 
 def count_negative_pivots(K: sp.spmatrix, perm: np.ndarray) -> int:
-    """Negative pivots of the no-pivoting LU of the symmetric ``K[p][:, p]`` (= negative eigenvalues of
-    ``K``, Sylvester), or ``-1`` when the factorisation needs a row exchange or fails."""
-    Kp = sp.csc_matrix(K)[perm][:, perm].tocsc()
-    n = Kp.shape[0]
-    if n == 0:
+    """Negative pivots of the no-pivoting LDLᵀ of the symmetric ``K[p][:, p]`` (= negative eigenvalues of
+    ``K``, Sylvester; :func:`~kiriskin.sim.ordering.ldl_pivots`), or ``-1`` when it needs a row exchange or
+    fails."""
+    if K.shape[0] == 0:
         return 0
-    try:
-        lu = spla.splu(Kp, permc_spec="NATURAL", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
-    except RuntimeError:
-        return -1
-    if not np.array_equal(lu.perm_r, np.arange(n)) or not np.array_equal(lu.perm_c, np.arange(n)):
-        return -1
-    return int(np.count_nonzero(lu.U.diagonal() < 0))
+    d = ldl_pivots(K, perm)
+    return -1 if d is None else int(np.count_nonzero(d < 0))
 
 
 def negative_eigenvalues(problem, K: sp.spmatrix) -> int:
@@ -182,8 +179,9 @@ def critical_points(lam, negative, jumps=(), modes: dict | None = None,
     ['limit']
     """
     lam = np.asarray(lam, float)
-    neg = np.asarray(negative, int).copy()
+    neg = np.asarray(negative, int)
     switches = switches or {}
+    jumped = set(jumps)
     out = []
     for i in range(1, len(neg)):
         a, b = int(neg[i - 1]), int(neg[i])
@@ -192,7 +190,7 @@ def critical_points(lam, negative, jumps=(), modes: dict | None = None,
             b = int(sw["negative_primary"])
         if a < 0 or b < 0 or a == b:
             continue
-        kind = "jump" if i in set(jumps) else ("limit" if _turns(lam, i) else "bifurcation")
+        kind = "jump" if i in jumped else ("limit" if _turns(lam, i) else "bifurcation")
         rec = {"increment": i, "load_factor": (float(lam[i - 1]), float(lam[i])), "kind": kind,
                "negative_before": a, "negative_after": b, "stable_after": b == 0, "estimate": None}
         c = (modes or {}).get(i)
