@@ -153,3 +153,18 @@ def test_the_branch_option_is_checked():
         NEWTON.with_(branch="lowest")
     rc = main(["-q", "simulate", "SN", "--cell", "--arc-length", "--branch", "stable"])
     assert rc == 2
+
+
+def test_the_critical_mode_is_the_same_in_every_run():
+    """ARPACK starts from a random vector; the mode (and so which way a branch switch pushes first) must
+    not depend on it: a seeded start and the largest component positive."""
+    from kiriskin.sim.stability import critical_mode
+
+    rng = np.random.default_rng(4)
+    A = sp.random(30, 30, density=0.2, random_state=rng)
+    K = (A + A.T + sp.diags(rng.uniform(0.5, 2.0, 30))).tocsc()
+    (mu1, v1), (mu2, v2) = critical_mode(K), critical_mode(K)
+    assert mu1 == mu2 and np.array_equal(v1, v2)
+    assert v1[np.argmax(np.abs(v1))] > 0
+    w = np.linalg.eigvalsh(K.toarray())
+    assert mu1 == pytest.approx(w[np.argmin(np.abs(w))], rel=1e-8)

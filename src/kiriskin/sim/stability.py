@@ -66,19 +66,28 @@ def negative_eigenvalues(problem, K: sp.spmatrix) -> int:
     return count_negative_pivots(K, o.get("perm", np.arange(n)))
 
 
+#: Seed of the shift-invert iteration's start vector: ARPACK's own is random, and so would be the mode's
+#: sign and, through it, which of two mirror branches a switch takes first.
+MODE_SEED: int = 0
+
+
 def critical_mode(K: sp.spmatrix) -> tuple[float, np.ndarray] | None:
-    """The eigenvalue of ``K`` nearest zero and its unit eigenvector (free dofs), or ``None`` when the
-    shift-invert iteration fails (``K`` singular to round-off, or no convergence)."""
+    """The eigenvalue of ``K`` nearest zero and its unit eigenvector (free dofs; its largest component
+    positive, so that the same ``K`` gives the same mode in every run), or ``None`` when the shift-invert
+    iteration fails (``K`` singular to round-off, or no convergence)."""
     n = K.shape[0]
     if n < 3:
         w, v = np.linalg.eigh(K.toarray())
         i = int(np.argmin(np.abs(w)))
-        return float(w[i]), v[:, i]
-    try:
-        w, v = spla.eigsh(sp.csc_matrix(K), k=1, sigma=0.0, which="LM")
-    except (RuntimeError, spla.ArpackError, spla.ArpackNoConvergence):
-        return None
-    return float(w[0]), v[:, 0] / np.linalg.norm(v[:, 0])
+        mu, x = float(w[i]), v[:, i]
+    else:
+        v0 = np.random.default_rng(MODE_SEED).standard_normal(n)
+        try:
+            w, v = spla.eigsh(sp.csc_matrix(K), k=1, sigma=0.0, which="LM", v0=v0)
+        except (RuntimeError, spla.ArpackError, spla.ArpackNoConvergence):
+            return None
+        mu, x = float(w[0]), v[:, 0] / np.linalg.norm(v[:, 0])
+    return mu, x if x[np.argmax(np.abs(x))] > 0 else -x
 
 
 def crossing(problem, before, after) -> dict | None:
