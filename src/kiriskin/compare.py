@@ -47,9 +47,7 @@ def _specimen(design_or_specimen, layout):
 def _matched(shell, model, spec):
     """The shell whose crease strip reproduces the bar-and-hinge model's crease law, when the model has one
     (``crease_k``: one fold stiffness for both backends, :meth:`kiriskin.fe.Shell.reproducing`)."""
-    if model is None or model.crease_k is None or shell.ideal_folds:
-        return shell
-    return shell.reproducing(model.crease_k, spec.material)
+    return shell.matching(None if model is None else model.crease_k, spec.material)
 
 
 def compare_cell(specimen, *, eps_end: float | None = None, n_increments: int = 20,

@@ -198,16 +198,19 @@ def _loading(specimen: Specimen, preset: Preset, u_max: float):
     return Stretch(eps_end=float(km.seed_strain[0]) + u_max / a1)
 
 
-def model_curve(specimen: Specimen, preset: Preset, u_max: float, *,
-                stepping=None) -> tuple[np.ndarray, np.ndarray, bool, str]:
+def model_curve(specimen: Specimen, preset: Preset, u_max: float, *, stepping=None,
+                loading=None) -> tuple[np.ndarray, np.ndarray, bool, str]:
     """The bar-and-hinge model's ``(displacement mm, force N, completed, message)`` of the specimen
-    pulled to ``u_max`` mm (a cell: its ``εx · 2 Lx``)."""
-    from kiriskin.sim.backend import preset_for, run
+    pulled to ``u_max`` mm (a cell: its ``εx · 2 Lx``). ``loading``: that pull if the caller has it
+    (:func:`_loading`, the same for every fold stiffness)."""
+    from kiriskin.sim.backend import run
     from kiriskin.sim.stepping import ANALYSIS
 
-    if preset_for(specimen, preset.model).material != preset.material:
+    if specimen.material != preset.material:
         raise bad_value("preset", "the specimen's material", preset.material.name, AnalysisError)
-    r = run(specimen, _loading(specimen, preset, u_max), model=preset.model, stepping=stepping or ANALYSIS)
+    if loading is None:
+        loading = _loading(specimen, preset, u_max)
+    r = run(specimen, loading, model=preset.model, stepping=stepping or ANALYSIS)
     o = r.obs
     done = bool(getattr(r.path, "completed", True))
     return np.asarray(o.displacement, float), np.asarray(o.force, float), done, str(getattr(r.path, "message", ""))
@@ -249,6 +252,7 @@ def calibrate(specimen: Specimen, data: TensionResult, *, fit: Sequence[str] = (
     base = preset_for(specimen) if preset is None else preset
     grid, F, mean = _check_data(data)
     u_max = float(grid[-1])
+    loading = _loading(specimen, base, u_max)  # geometry only: one for every run
 
     start = {k: (default_fold_k(specimen, base) if k == "fold_k" else float(getattr(specimen.compliance, k)))
              for k in names}
@@ -270,7 +274,7 @@ def calibrate(specimen: Specimen, data: TensionResult, *, fit: Sequence[str] = (
         if key in cache:
             return cache[key]
         s, p = (sp, pr) if sp is not None else _apply(specimen, base, values)
-        u, f, done, msg = model_curve(s, p, u_max, stepping=stepping)
+        u, f, done, msg = model_curve(s, p, u_max, stepping=stepping, loading=loading)
         runs[0] += 1
         if progress is not None:
             progress(runs[0])
@@ -302,7 +306,8 @@ def calibrate(specimen: Specimen, data: TensionResult, *, fit: Sequence[str] = (
 
     # the interval's Jacobian: forward differences at the optimum (backward at an upper bound) on the grid
     # points every run of it reached (a run that stops short holds its force: no derivative there)
-    f0, reach = run_at(fitted)
+    f0, fit_reach = run_at(fitted)
+    reach = fit_reach
     cols = []
     for i, k in enumerate(names):
         xh = x.copy()
@@ -311,8 +316,8 @@ def calibrate(specimen: Specimen, data: TensionResult, *, fit: Sequence[str] = (
         reach = min(reach, rh)
         cols.append((fh - f0) / (xh[i] - x[i]))
     J = np.stack(cols, axis=1)
-    if run_at(fitted)[1] < u_max - 1e-9:
-        warnings.append(f"the fitted model stopped at {run_at(fitted)[1]:.4g} of the data's {u_max:.4g} mm "
+    if fit_reach < u_max - 1e-9:
+        warnings.append(f"the fitted model stopped at {fit_reach:.4g} of the data's {u_max:.4g} mm "
                         f"({short[-1] or 'no message'}); the fit held its last force beyond")
     elif short:
         warnings.append(f"{len(short)} of the fit's model runs stopped short of the data's {u_max:.4g} mm (their "
@@ -350,16 +355,12 @@ def calibrate(specimen: Specimen, data: TensionResult, *, fit: Sequence[str] = (
                     warnings.append(f"{names[i]} and {names[j]} act almost alike on the force (correlation "
                                     f"{corr[i, j]:+.4f}): the data hardly tell them apart")
 
-    model_N = curve(fitted)
+    model_N = f0
     start_N = curve(values_of(x0))
+    default_N = curve({}, specimen, base) if with_default else None
     sp_fit, pr_fit = _apply(specimen, base, fitted)
-    default_N = None
-    if with_default:
-        sp0 = replace(specimen)
-        pr0 = preset_for(specimen) if preset is None else preset
-        default_N = curve({}, sp0, pr0)
-    out_preset = pr_fit.with_(name=f"calibrated-{specimen.design.label()}", compliance=sp_fit.compliance) \
-        if specimen.compliance is not None else pr_fit.with_(name=f"calibrated-{specimen.design.label()}")
+    # the runs took the specimen's compliance (kiriskin.sim.backend.preset_for): so does the preset
+    out_preset = pr_fit.with_(name=f"calibrated-{specimen.design.label()}", compliance=sp_fit.compliance)
     for w in warnings:
         log.warning("%s", w)
     return Calibration(

@@ -139,10 +139,10 @@ def run(args) -> int:
         d["files"] = [str(f) for f in files]
         print_json_line(d)
         return 0
+    from kiriskin.calibrate.fit import PARAMETERS
+
     vals = []
     for k in c.fit:
-        from kiriskin.calibrate.fit import PARAMETERS
-
         unit = PARAMETERS[k].unit
         s = f"{k} = {c.parameters[k]:.4g}{' ' + unit if unit else ''}"
         s += (f" (95 % interval {c.ci95[k][0]:.4g} – {c.ci95[k][1]:.4g}" if c.ci95 is not None else " (no interval")

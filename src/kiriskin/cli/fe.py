@@ -55,9 +55,9 @@ def _reproducing(args, shell, spec):
     from kiriskin.cli import _specimen as S
 
     file = S.preset_file_of(args)
-    if file is None or file.model.crease_k is None or args.crease_modulus is not None or args.ideal_folds:
+    if file is None or args.crease_modulus is not None:
         return shell
-    return shell.reproducing(file.model.crease_k, spec.material)
+    return shell.matching(file.model.crease_k, spec.material)
 
 
 def run(args) -> int:

@@ -97,6 +97,12 @@ class Shell:
             raise bad_value("crease_k", "crease_k > 0 (N mm / rad per mm)", crease_k)
         return replace(self, crease_modulus_ratio=self.crease_modulus_ratio * crease_k / self.strip_stiffness(material))
 
+    def matching(self, crease_k: float | None, material: Material) -> "Shell":
+        """This shell with its strip reproducing ``crease_k`` (:meth:`reproducing`), or as it is when there is
+        no crease law (``None``) or no strip (ideal folds): one fold stiffness for both backends, the rule of
+        ``kiriskin compare`` and ``kiriskin fe --preset``."""
+        return self if crease_k is None or self.ideal_folds else self.reproducing(crease_k, material)
+
 
 def split(poly: list, X: dict, point, normal, make_key) -> tuple[list, list]:
     """Split convex polygon ``poly`` (keys) by the line through ``point`` ⟂ ``normal``.
