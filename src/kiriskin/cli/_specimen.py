@@ -125,12 +125,14 @@ def model_of(args, specimen):
 
 def preset_of(args, specimen):
     """The bar-and-hinge preset of the specimen (:func:`kiriskin.sim.backend.preset_for`; with
-    ``--preset FILE``, the file's model) with ``--fold-k``, ``--ridge-ratio`` and, for sheets and tubes, ``--subdivide`` put in its model (a
+    ``--preset FILE``, the file's model) with ``--fold-k``, ``--ridge-ratio`` and, for sheets and tubes,
+    ``--subdivide`` put in its model (a
     sheet's default is N5B8 panels)."""
     from kiriskin.sim.backend import preset_for
 
     file = preset_file_of(args)
-    preset = preset_for(specimen, None if file is None else file.model).overridden(fold_k=_get(args, "fold_k"), ridge_ratio=_get(args, "ridge_ratio"))
+    preset = preset_for(specimen, None if file is None else file.model).overridden(
+        fold_k=_get(args, "fold_k"), ridge_ratio=_get(args, "ridge_ratio"))
     sub = _get(args, "subdivide")
     if specimen.layout.kind == "sheet":
         return preset.with_(subdivide=sub or 1)

@@ -47,7 +47,8 @@ def register(sub) -> None:
                    help="grid step of the trials (mm; default 0.5 for a tube, as lab tension, 0.05 for a cell)")
     p.add_argument("--increments", type=int, default=None,
                    help="nominal increments of each model run (default the simulator's 40)")
-    p.add_argument("--max-runs", type=int, default=None, help="cap on the model runs of the fit's iterations (default 40; the interval's and the "
+    p.add_argument("--max-runs", type=int, default=None,
+                   help="cap on the model runs of the fit's iterations (default 40; the interval's and the "
                         "uncalibrated preset's runs come on top)")
     p.add_argument("--no-default", action="store_true",
                    help="do not run the uncalibrated preset for comparison (one model run fewer)")

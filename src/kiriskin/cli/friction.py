@@ -232,7 +232,8 @@ def run(args) -> int:
 def _preset(args):
     """The skin's preset: :data:`~kiriskin.friction.params.SKIN_PRESET` with ``--ridge-ratio`` put in;
     with ``--preset FILE`` the file's material, size and fold calibration (``fold_k``, ``crease_k``,
-    ``length_scale``: a calibrated skin, or the first-principles crease) — the drag's own modelling choices (every fold sprung, N5B8 panels) stay."""
+    ``length_scale``: a calibrated skin, or the first-principles crease) — the drag's own modelling
+    choices (every fold sprung, N5B8 panels) stay."""
     from kiriskin.cli._specimen import preset_file_of
     from kiriskin.friction.params import SKIN_PRESET
 
@@ -262,7 +263,8 @@ def _mirror_check(args, design, setup, pred) -> dict:
     other = setup.with_(first="down" if setup.first == "up" else "up")
     tick, close = _progress(args, design.mirrored().label() + " (mirror)")
     try:
-        mirrored = predict(_tube_specimen(args, design.mirrored()), Drag(other), model=_preset(args).model, progress=tick)
+        mirrored = predict(_tube_specimen(args, design.mirrored()), Drag(other), model=_preset(args).model,
+                           progress=tick)
     finally:
         close()
     dev = tube_mirror_deviation(pred, mirrored)
