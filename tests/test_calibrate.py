@@ -161,6 +161,12 @@ def test_preset_files_round_trip_and_name_bad_keys(tmp_path):
         preset_from_toml('name = "x"\n')
     with pytest.raises(DesignFileError, match="fold_k must satisfy"):
         preset_from_toml('[model]\nfold_k = -1.0\n')
+    bad = tmp_path / "bad.toml"
+    bad.write_bytes(b"\xff\xfe[model]")
+    with pytest.raises(DesignFileError, match="bad.toml: not UTF-8 text at byte 0"):
+        read_preset(bad)
+    with pytest.raises(DesignFileError, match="cannot read the preset file"):
+        read_preset(tmp_path)
 
 
 def _cli(args, capsys):

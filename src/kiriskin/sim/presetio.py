@@ -139,4 +139,6 @@ def read_preset(path: str | Path) -> Preset:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise DesignFileError(f"{p}: cannot read the preset file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise DesignFileError(f"{p}: not UTF-8 text at byte {exc.start} (a preset file is TOML)") from None
     return preset_from_toml(text, str(p))
