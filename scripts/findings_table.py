@@ -13,23 +13,27 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def refinement() -> str:
-    """The contact-point refinement study: the strip of the four paper designs and the coarse AP tube
-    of tests/test_friction_tube.py at every subdivision count of REFINEMENT_SUBDIVISIONS."""
+    """The contact-point refinement study: the strip of the paper's four designs and FIG4 and the coarse
+    AP tube of tests/test_friction_tube.py at every subdivision count of REFINEMENT_SUBDIVISIONS (the
+    strip with its facets' lattice alone), then the strip with its tips alone (its default) at every count
+    of TIPS_STUDY."""
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_friction_tube import CREASE_PRESET, N_AXIAL, SETUP
+    from test_friction_tube import N_AXIAL, SETUP
 
     from kiriskin import catalogue
     from kiriskin.friction.params import DragSetup
-    from kiriskin.friction.report import REFINEMENT_SUBDIVISIONS, refinement_markdown
+    from kiriskin.friction.report import REFINEMENT_SUBDIVISIONS, TIPS_STUDY, refinement_markdown
     from kiriskin.friction.strip import StripSetup, predict_strip
     from kiriskin.friction.tube import predict_tube
 
-    names = ("SN", "SP", "AN", "AP")
+    designs = [catalogue.get(n) for n in ("SN", "SP", "AN", "AP", "FIG4")]
     strips, tubes = {}, {}
     for s in REFINEMENT_SUBDIVISIONS:
         drag = SETUP.with_(subdivisions=s)
-        strips[s] = predict_strip([catalogue.get(n) for n in names], StripSetup(drag=DragSetup(subdivisions=s)))
-        tubes[s] = {"AP": predict_tube(catalogue.get("AP"), drag, n_axial=N_AXIAL)}
+        strips[str(s)] = predict_strip(designs, StripSetup(drag=DragSetup(subdivisions=s), reach_subdivisions=None))
+        tubes[str(s)] = {"AP": predict_tube(catalogue.get("AP"), drag, n_axial=N_AXIAL)}
+    for s in TIPS_STUDY:
+        strips[f"tips {s}"] = predict_strip(designs, StripSetup(reach_subdivisions=s))
     return refinement_markdown(strips, tubes)
 
 
@@ -37,7 +41,7 @@ def increments() -> str:
     """The drag's increment study: the coarse AP tube of tests/test_friction_tube.py on the default rough
     foam at every density of INCREMENT_STUDY (tests/test_friction_increments.py checks the table)."""
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_friction_tube import CREASE_PRESET, N_AXIAL, SETUP
+    from test_friction_tube import N_AXIAL, SETUP
 
     from kiriskin import catalogue
     from kiriskin.friction.params import ROUGHNESS_RMS

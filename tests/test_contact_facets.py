@@ -14,7 +14,7 @@ import pytest
 
 from kiriskin.sim.bc import Support
 from kiriskin.sim.contact import Contact, Plane, RoughPlane, SinusoidalProfile, Step, Winkler, run_steps
-from kiriskin.sim.contact.quadrature import facet_points
+from kiriskin.sim.contact.quadrature import CornerRefinement, facet_points
 from kiriskin.sim.model import Stiffness, from_panels
 
 #: Areas and linear integrals of the lattice quadrature (round-off).
@@ -137,3 +137,98 @@ def test_an_edge_catches_a_bump_between_its_nodes():
         F[s] = float(h.normal_N[-1])
     assert F[1] == 0.0
     assert F[4] > 0.0
+
+
+# --- finer points where the foam can reach (CornerRefinement) ---------------------------------------
+
+
+@pytest.mark.parametrize("level", [0.25, 0.4, -1.0])
+def test_a_corner_refinement_partitions_the_facets_and_integrates_a_linear_field_exactly(level):
+    """The pieces (the corner above the level, the trapezoid below it in two) cover each triangle once:
+    the areas are the facets', a linear field's integral is exact, and every node is one point."""
+    m = _sheet()
+    X = m.nodes
+    plain = facet_points(m, 3)
+    fp = facet_points(m, 3, CornerRefinement(level=level, subdivisions=5))
+    assert fp.area.sum() == pytest.approx(plain.area.sum(), rel=QUAD_TOL)
+    np.testing.assert_allclose(np.asarray(fp.W.sum(axis=1)).ravel(), 1.0, rtol=QUAD_TOL)
+    a = np.array([0.3, -1.1, 2.0])
+    assert float(fp.area @ ((fp.W @ X) @ a)) == pytest.approx(float(plain.area @ ((plain.W @ X) @ a)), rel=QUAD_TOL)
+    assert fp.node[:m.n_nodes].tolist() == list(range(m.n_nodes)) and (fp.node >= 0).sum() == m.n_nodes
+    h = (fp.W @ X)[:, 2]
+    if level > 0:  # the corner above the level has its own, finer lattice: more points there than before
+        assert (h >= level).sum() > ((plain.W @ X)[:, 2] >= level).sum()
+    else:  # every triangle reaches the level: the whole sheet at the finer lattice
+        assert fp.n > facet_points(m, 5).n - 1
+
+
+def test_a_corner_refinement_without_a_facet_above_its_level_is_the_plain_lattice():
+    m = _sheet()
+    a, b = facet_points(m, 4), facet_points(m, 4, CornerRefinement(level=10.0, subdivisions=16))
+    assert (a.W != b.W).nnz == 0 and np.array_equal(a.area, b.area) and np.array_equal(a.node, b.node)
+
+
+@pytest.mark.parametrize("depth", [0.2, 0.5])
+def test_a_refined_corner_converges_to_its_integral_from_a_coarse_facet_lattice(depth):
+    """The pressed corner of ``_corner_force``'s triangle with the facet's lattice at 2 and the part above
+    ``depth`` + 0.1 mm refined: the error falls at second order in the corner's subdivisions, and at 8
+    it is below the plain lattice's at 8 (the corner's points are where the pressure is)."""
+    X = np.array([[0, 0, 0], [3, 0, 1.0], [0, 3, 1.5]], float)
+    m = from_panels(X, [[0, 1, 2]], stiffness=Stiffness(E=10.0))
+    exact = FOAM.modulus / FOAM.thickness * depth * _tri_area(X) * (depth / 1.0) * (depth / 1.5) / 3.0
+    errs = {}
+    for s in (2, 4, 8):
+        c = Contact(surface=Plane(point=(0, 0, -0.5), normal=(0, 0, 1.0)), nodes="all", foundation=FOAM,
+                    subdivisions=2, corner=CornerRefinement(level=-(depth + 0.1), subdivisions=s,
+                                                            normal=(0.0, 0.0, -1.0)))
+        h = run_steps(m, (Support(np.arange(3)),), [Step(surface_move=(0, 0, 0.5 + depth), increments=1)],
+                      contact=c)
+        assert h.completed, h.message
+        errs[s] = abs(float(h.normal_N[-1]) - exact) / exact
+    assert errs[8] < errs[4] < errs[2]
+    assert errs[4] / errs[8] > 3.0
+    assert errs[8] < abs(_corner_force(8, depth)[0] - exact) / exact
+
+
+@pytest.mark.parametrize("kw, key", [(dict(level=np.nan, subdivisions=4), "level"),
+                                     (dict(level=0.0, subdivisions=0), "subdivisions"),
+                                     (dict(level=0.0, subdivisions=2.5), "subdivisions"),
+                                     (dict(level=0.0, subdivisions=4, normal=(0, 0, 0)), "normal")])
+def test_a_bad_corner_refinement_is_refused_naming_it(kw, key):
+    from kiriskin.errors import DesignError
+
+    with pytest.raises(DesignError, match=key):
+        CornerRefinement(**kw)
+    with pytest.raises(DesignError, match="corner"):
+        Contact(surface=Plane(), corner="tips")
+
+
+def test_only_the_refined_parts_are_a_subset_of_the_refined_lattice():
+    """``only=True`` keeps the corner pieces' points (the same points, the same areas) and drops the rest;
+    a level no facet reaches is refused, naming it."""
+    from kiriskin.errors import DesignError
+
+    m = _sheet()
+    full = facet_points(m, 3, CornerRefinement(level=0.25, subdivisions=5))
+    only = facet_points(m, 3, CornerRefinement(level=0.25, subdivisions=5, only=True))
+    X = m.nodes
+    assert 0 < only.n < full.n
+    assert np.all((only.W @ X)[:, 2] >= 0.25 - 1e-12)
+    # the area kept is the parts' above the level, from the triangles' geometry: a corner cut at the
+    # level line is its triangle's area times the two fractions of its edges
+    from kiriskin.sim.contact.quadrature import _triangles
+
+    tri, _ = _triangles(m)
+    expect = 0.0
+    for t in tri:
+        h = X[t, 2]
+        up = np.flatnonzero(h >= 0.25)
+        if len(up) == 1:
+            c = up[0]
+            fr = [(h[c] - 0.25) / (h[c] - h[o]) for o in range(3) if o != c]
+            expect += _tri_area(X[t]) * fr[0] * fr[1]
+        elif len(up) > 1:
+            expect += _tri_area(X[t])
+    assert expect > 0 and only.area.sum() == pytest.approx(expect, rel=QUAD_TOL)
+    with pytest.raises(DesignError, match="level"):
+        facet_points(m, 3, CornerRefinement(level=9.0, subdivisions=5, only=True))

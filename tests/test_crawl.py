@@ -299,8 +299,8 @@ def test_the_strip_table_of_ap():
     assert round(C.default_stroke_mm(AP), 2) == 20.18 and round(C.stroke_range_mm(AP), 2) == 40.36
     half = C.crawl(AP, gap)
     full = C.crawl(AP, gap, C.stroke_range_mm(AP))
-    assert (round(half.efficiency, 4), half.direction) == (-0.0082, "-x")
-    assert (round(full.efficiency, 3), full.direction) == (-0.011, "-x")
+    assert (round(half.efficiency, 4), half.direction) == (-0.0106, "-x")
+    assert (round(full.efficiency, 3), full.direction) == (-0.018, "-x")
     assert elapsed < 30.0
 
 

@@ -120,7 +120,7 @@ def test_foam_maps_gap_and_load_against_direct_crawls():
     assert np.all(np.isfinite(load["efficiency"])) and np.all(np.abs(load["efficiency"]) < C.ZERO_MOTION_TOL)
     # docs/locomotion.md quotes these (study-d at resolution 3), to the printed digits
     assert len(finite) == 4
-    assert round(float(eff[0, 1]), 4) == -0.0097 and round(float(eff[1, 0]), 4) == 0.0105
+    assert round(float(eff[0, 1]), 4) == -0.0094 and round(float(eff[1, 0]), 4) == 0.0105
     assert abs(eff[0, 0]) < C.ZERO_MOTION_TOL and abs(eff[1, 1]) < C.ZERO_MOTION_TOL
 
 

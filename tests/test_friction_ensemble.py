@@ -24,7 +24,7 @@ ROUND_OFF = 1e-9
 DOCS_DESIGNS, DOCS_N, DOCS_SEED = ("AP", "AN"), 16, 0
 #: What docs/friction.md prints of it, to the printed digits: mean, median, 2.5 and 97.5 percentiles,
 #: P(<1), samples that count and samples without a prediction.
-DOCS_TABLE = {"AP": (0.9725, 0.9738, 0.9456, 0.9883, 1.00, 16, 0), "AN": (0.923, 0.9314, 0.842, 0.9759, 1.00, 16, 0)}
+DOCS_TABLE = {"AP": (0.9668, 0.97, 0.9462, 0.983, 1.00, 16, 0), "AN": (0.9197, 0.9252, 0.8662, 0.965, 1.00, 16, 0)}
 
 
 @pytest.fixture(scope="module")

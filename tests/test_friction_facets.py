@@ -9,6 +9,8 @@ the coarse tube. The refinement study of the contact points is in ``docs/frictio
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -127,3 +129,98 @@ def test_a_strip_batch_silences_the_drivers_warnings_in_its_own_thread_only(capl
     assert seen["other"] is False
     assert [r.getMessage() for r in caplog.records] == ["seen outside"]
     assert driver.level == logging.NOTSET  # the logger's own level is never touched
+
+
+#: The strip at the default tips (``REACH_SUBDIVISIONS``) against 32 at the tips, the converged reference
+#: of ``friction.params``' comment: the normal force (relative) and the anisotropy (absolute).
+TIP_NORMAL_RTOL = 0.02
+TIP_ANISOTROPY_ATOL = 0.002
+
+
+def test_the_strips_tips_converge_and_the_default_is_within_its_stated_error(caplog):
+    """Under AN's and AP's sharp tips the facet lattice alone does not converge (docs/friction.md); with the
+    parts of the facets the foam can reach at a lattice of their own, the forces converge as the tips'
+    lattice is refined, and the default is within the stated error of 32, on the same side of 1 (FIG4's
+    anisotropy is 1.010 at 8 at the tips, 0.997 at 16 and 32). No contact point presses the foam outside
+    the refined parts (the runtime check would warn)."""
+    import logging
+
+    from kiriskin.friction.params import REACH_SUBDIVISIONS
+
+    assert StripSetup().reach_subdivisions == REACH_SUBDIVISIONS
+    designs = [catalogue.get(n) for n in ("SN", "AN", "AP", "FIG4")]
+    levels = (None, 8, REACH_SUBDIVISIONS, 32)
+    with caplog.at_level(logging.WARNING, logger="kiriskin.friction.strip"):
+        r = {s: predict_strip(designs, StripSetup(reach_subdivisions=s)) for s in levels}
+    assert not [x for x in caplog.records if "refined tips" in x.getMessage()]
+    ref, dflt = r[32], r[REACH_SUBDIVISIONS]
+    assert all(v.steady.all() for v in r.values())
+    err = {s: np.abs(v.normal_up_N / ref.normal_up_N - 1.0) for s, v in r.items()}
+    assert err[REACH_SUBDIVISIONS].max() < TIP_NORMAL_RTOL
+    assert np.abs(dflt.anisotropy - ref.anisotropy).max() < TIP_ANISOTROPY_ATOL
+    assert np.all(err[REACH_SUBDIVISIONS] < err[8]) and np.all(err[8] < err[None])
+    assert err[None].max() > 0.2  # what the facet lattice alone gave: AP's normal force 49 % too large
+    far = np.abs(ref.anisotropy - 1.0) > TIP_ANISOTROPY_ATOL
+    assert np.array_equal(np.sign(dflt.anisotropy[far] - 1.0), np.sign(ref.anisotropy[far] - 1.0))
+    # the symmetric design stays exactly symmetric with the tips refined
+    assert dflt.anisotropy[0] == pytest.approx(1.0, abs=SOLVE_TOL)
+
+
+def test_the_strip_without_points_below_its_tips_is_the_strip_with_them():
+    """The strip's contact points are its tips alone (``CornerRefinement(only=True)``): the rest of the
+    skin, which the flat foam does not reach, carried no force, so dropping its points changes nothing."""
+    from kiriskin.friction import strip as S
+
+    designs = [catalogue.get(n) for n in ("AN", "FIG4")]
+    a = predict_strip(designs)
+    base = S.reach_refinement(StripSetup())
+    assert base.only
+    try:
+        S_ref = S.reach_refinement
+        S.reach_refinement = lambda setup: replace(S_ref(setup), only=False)
+        b = predict_strip(designs)
+    finally:
+        S.reach_refinement = S_ref
+    np.testing.assert_array_equal(a.up_N, b.up_N)
+    np.testing.assert_array_equal(a.normal_down_N, b.normal_down_N)
+
+
+def test_the_runtime_check_counts_where_the_foam_presses_below_the_tips():
+    """``reach_misses`` counts the nodes below the refinement's level inside the foam and the points on its
+    cuts in contact: none at the default level, some at a level above the foam's 1 mm reach."""
+    from kiriskin.friction import strip as S
+    from kiriskin.sim.contact import CONTACT, Inertia, Step, run_steps
+    from kiriskin.sim.contact.quadrature import CornerRefinement
+
+    setup = StripSetup()
+    st = S.stack([S.opened_cell(catalogue.get("AN"), 0.3)])
+    for level, some in ((-S.REACH_FACTOR * setup.indentation_mm, False), (-0.4 * setup.indentation_mm, True)):
+        contact, _ = S._contact(setup, st)
+        contact = replace(contact, corner=CornerRefinement(level=level, subdivisions=4, only=True))
+        cs = contact.setup(st.model)
+        h = run_steps(st.model, st.bcs, [Step(surface_move=(0, 0, -(setup.indentation_mm + S.APPROACH_CLEARANCE)),
+                                              increments=2),
+                                         Step(surface_move=(-1.0, 0, 0), increments=2, predictor=False)],
+                      contact=contact, stepping=CONTACT, inertia=Inertia(crossing=None))
+        assert h.completed, h.message
+        assert (S.reach_misses(cs, st, [h], contact) > 0) == some
+
+
+def test_the_cli_takes_the_tips_subdivisions(capsys):
+    import json
+
+    from kiriskin.cli import main
+
+    assert main(["friction", "AP", "--strip", "--tip-subdivisions", "4", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out.splitlines()[0])
+    ref = predict_strip([catalogue.get("AP")], StripSetup(reach_subdivisions=4))
+    assert out["anisotropy"] == pytest.approx(float(ref.anisotropy[0]), rel=1e-9)
+    assert main(["friction", "AP", "--tip-subdivisions", "4"]) == 2
+    assert "--tip-subdivisions" in capsys.readouterr().err
+    assert main(["friction", "AP", "--strip", "--tip-subdivisions", "99"]) == 2
+    assert "reach_subdivisions" in capsys.readouterr().err
+    # the strip's contact points are its tips: a facet lattice would change nothing, node contact has no tips
+    assert main(["friction", "AP", "--strip", "--subdivisions", "4"]) == 2
+    assert "--tip-subdivisions" in capsys.readouterr().err
+    assert main(["friction", "AP", "--strip", "--subdivisions", "1", "--tip-subdivisions", "4"]) == 2
+    assert "node contact" in capsys.readouterr().err

@@ -147,8 +147,8 @@ def test_the_strip_presses_the_foam_of_its_law():
     assert crush.anisotropy[0] * crush.anisotropy[1] == pytest.approx(1.0, abs=1e-4)
     assert crush.steady.all() and crush.warnings == ()
     # the figures docs/friction.md quotes
-    assert (crush.normal_up_N[0], lin.normal_up_N[0]) == pytest.approx((0.07784, 0.13245), rel=DOC_RTOL)
-    assert (crush.anisotropy[0], lin.anisotropy[0]) == pytest.approx((0.993, 0.984), abs=5e-4)
+    assert (crush.normal_up_N[0], lin.normal_up_N[0]) == pytest.approx((0.06859, 0.08825), rel=DOC_RTOL)
+    assert (crush.anisotropy[0], lin.anisotropy[0]) == pytest.approx((0.965, 0.963), abs=5e-4)
 
 
 #: Relative rounding of the four-digit figures the docs quote.

@@ -171,7 +171,9 @@ def test_every_catalogue_design_with_a_mechanism_is_predicted():
     names = [n for n in catalogue.names() if catalogue.get(n).has_global_mechanism]
     r = predict_strip([catalogue.get(n) for n in names])
     assert np.all(np.isfinite(r.anisotropy)), dict(zip(names, r.anisotropy))
-    assert r.anisotropy[names.index("FIG4")] == pytest.approx(1.005, abs=0.005)
+    # converged: 0.9965 at 32 points per edge of the tips (the facet lattice alone gave 1.005, the wrong
+    # side of 1: tests/test_friction_facets.py)
+    assert r.anisotropy[names.index("FIG4")] == pytest.approx(0.997, abs=0.001)
 
 
 #: The strip's forces computed by the previous solver (commit c2a7247: one Newton damping for the

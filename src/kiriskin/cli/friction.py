@@ -95,6 +95,10 @@ def register(sub) -> None:
                    help="the fast periodic-strip predictor (one cell, flat foam, steady sliding) instead of the tube")
     p.add_argument("--indentation", type=float, default=None,
                    help="strip: indentation of the tallest pop-up into the foam, mm (default 1)")
+    p.add_argument("--tip-subdivisions", type=int, default=None, metavar="S",
+                   help="strip: contact points per edge of the parts of the facets the flat foam can reach (the "
+                        "tips), the strip's only contact points (docs/friction.md) (default "
+                        f"{P.REACH_SUBDIVISIONS})")
     p.add_argument("--ensemble", type=int, default=None, metavar="N",
                    help="--strip: run N samples of the unmeasured contact parameters (mu, mu-kinetic, foam modulus, "
                         "indentation, opening; docs/friction.md, Uncertainty); a parameter given on the command line "
@@ -153,7 +157,7 @@ TUBE_ONLY = (("--gap", "gap_mm"), ("--facing", "facing"), ("--stroke", "stroke_m
              ("--roughness", "roughness_rms"), ("--correlation", "roughness_correlation"), ("--seed", "seed"),
              ("--increments-per-mm", "increments_per_mm"), ("--csv", "csv"), ("--png", "png"))
 #: Options of the strip only.
-STRIP_ONLY = (("--indentation", "indentation"),)
+STRIP_ONLY = (("--indentation", "indentation"), ("--tip-subdivisions", "tip_subdivisions"))
 #: Tube options that the strip's ensemble takes for its own (the ensemble's seed, CSV and figure).
 ENSEMBLE_TAKES = ("--seed", "--csv", "--png")
 #: Options of an ensemble only: (flag, dest).
@@ -182,6 +186,13 @@ def _refuse_ineffective(args) -> None:
         if given:
             raise DesignError(f"{', '.join(given)} apply to the tube's drag, not to --strip (one cell on a flat foam "
                               "in steady sliding): drop them or drop --strip")
+        if args.subdivisions is not None and args.subdivisions != 1:
+            raise DesignError(f"--strip takes --subdivisions 1 only (node contact): its contact points are its tips "
+                              f"(--tip-subdivisions), where the flat foam meets the skin, so a facet lattice of "
+                              f"{args.subdivisions} would change nothing (got --subdivisions {args.subdivisions})")
+        if args.subdivisions == 1 and args.tip_subdivisions is not None:
+            raise DesignError("--tip-subdivisions does not apply with --subdivisions 1 (node contact has no tips): "
+                              "drop one of them")
     else:
         given = [flag for flag, dest in STRIP_ONLY if getattr(args, dest) is not None]
         if given:
@@ -315,10 +326,18 @@ def _run_one(args, design, setup) -> int:
     return 0
 
 
+def _strip_options(args, *, ensemble: bool = False) -> dict:
+    """The ``StripSetup`` keywords of the strip's own options (the ensemble samples the indentation)."""
+    kw = {} if args.tip_subdivisions is None else {"reach_subdivisions": args.tip_subdivisions}
+    if args.indentation is not None and not ensemble:
+        kw["indentation_mm"] = args.indentation
+    return kw
+
+
 def _run_strip(args, designs, setup) -> int:
     from kiriskin.friction.strip import StripSetup, predict_strip
 
-    kw = {} if args.indentation is None else {"indentation_mm": args.indentation}
+    kw = _strip_options(args)
     r = predict_strip(designs, StripSetup(drag=setup, **kw), preset=_preset(args))
     for w in r.warnings:
         print(f"kiriskin friction: warning: the mirror law is broken: {w}", file=sys.stderr)
@@ -375,7 +394,8 @@ def _run_ensemble(args, designs, setup) -> int:
     n = int(args.ensemble)
     tick, close = _progress(args, f"ensemble of {n}")
     try:
-        r = E.predict_ensemble(designs, unknowns, n, 0 if args.seed is None else args.seed, base=StripSetup(drag=setup),
+        base = StripSetup(drag=setup, **_strip_options(args, ensemble=True))
+        r = E.predict_ensemble(designs, unknowns, n, 0 if args.seed is None else args.seed, base=base,
                                preset=_preset(args), workers=1 if args.workers is None else args.workers,
                                scheduler=args.scheduler, progress=None if tick is None else (lambda k: tick(k / n)))
     finally:

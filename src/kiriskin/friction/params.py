@@ -101,10 +101,20 @@ MAX_INCREMENT_MM: float = 0.125
 #: Contact points per facet edge (:class:`~kiriskin.sim.contact.Contact`'s ``subdivisions``): the foam's
 #: pressure integrated over the skin's facets. Node contact (1) puts each node's tributary area at the
 #: node's depth — a pop-up tip pressed in carries a third of its flap at full depth — and overestimates
-#: the foam's force 16x (median over 32 study-d strips; 5x on the coarse AP tube); at 8 the strip's
-#: normal force is within 13 % (median) of 16 subdivisions and its anisotropy within 0.005, the coarse
-#: AP tube's within 16 % and 0.02, at the cost of node contact (docs/friction.md, refinement study).
+#: the foam's force 16x (median over 32 study-d strips; 5x on the coarse AP tube); at 8 the coarse AP
+#: tube's normal force is within 16 % of 16 subdivisions and its anisotropy within 0.02, at the cost of
+#: node contact (docs/friction.md, refinement study). The strip's tips get a lattice of their own
+#: (:data:`REACH_SUBDIVISIONS`).
 SUBDIVISIONS: int = 8
+#: Contact points per edge of the strip's tips: the parts of its facets within ``REACH_FACTOR`` × the
+#: indentation of its top (:class:`~kiriskin.friction.strip.StripSetup`'s ``reach_subdivisions``; a
+#: lattice of their own, :class:`~kiriskin.sim.contact.quadrature.CornerRefinement`). Under a sharp tip
+#: the pressed corner is smaller than a sub-triangle of the facet's lattice. Against 32 at the tips, on
+#: 32 random study-d designs (``benchmarks/bench_friction.py``'s): the facet lattice of 8 alone is 27 %
+#: off in the normal force (median; 48 % at most) and 0.008 (0.021) in the anisotropy; 8 at the tips
+#: 3.8 % (4.9 %) and 0.0007 (0.0044), but FIG4's anisotropy 1.010 against 0.997 (the wrong side of 1);
+#: 16 at the tips 0.6 % (1.1 %) and 0.0003 (0.0021), FIG4 0.997 (docs/friction.md, refinement study).
+REACH_SUBDIVISIONS: int = 16
 
 
 def default_increments_per_mm(correlation_mm: float) -> float:

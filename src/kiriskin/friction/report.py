@@ -76,25 +76,32 @@ def strip_markdown(r) -> str:
     return "\n".join(lines) + "\n"
 
 
-#: The refinement study of the contact points (docs/friction.md): subdivisions per facet edge.
+#: The refinement study of the contact points (docs/friction.md): subdivisions per facet edge (the
+#: strip with its facets' lattice alone, and the coarse tube), then the subdivisions of the strip's tips
+#: (``StripSetup.reach_subdivisions``), its only contact points.
 REFINEMENT_SUBDIVISIONS: tuple[int, ...] = (1, 2, 4, 8, 16)
+TIPS_STUDY: tuple[int, ...] = (4, 8, 16, 32)
 
 
 def refinement_markdown(strips: dict, tubes: dict) -> str:
-    """The contact-point refinement study as a Markdown table: per subdivision count, the strip's
-    anisotropy and normal force of each design (``strips[s]``, a StripResult) and the coarse tube's
-    anisotropy and mean normal force (``tubes[s]``: ``{design: TubePrediction}``)."""
+    """The contact-point refinement study as a Markdown table: per row label (``strips``' keys), the
+    strip's anisotropy and normal force of each design (``strips[label]``, a StripResult) and the coarse
+    tube's anisotropy and mean normal force (``tubes[label]``: ``{design: TubePrediction}``; "—" for a
+    label without a tube)."""
     from kiriskin.friction.findings import tube_numbers
 
     names = [d.name for d in next(iter(strips.values())).designs]
     tnames = list(next(iter(tubes.values())))
-    head = (["subdivisions"] + [f"strip {n}: anisotropy, normal (N)" for n in names]
+    head = (["contact points per facet edge"] + [f"strip {n}: anisotropy, normal (N)" for n in names]
             + [f"tube {n}: anisotropy, normal (N)" for n in tnames])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s in strips:
         r = strips[s]
         cells = [str(s)] + [f"{r.anisotropy[i]:.4f}, {r.normal_up_N[i]:.3f}" for i in range(len(names))]
         for n in tnames:
+            if s not in tubes:
+                cells.append("—")
+                continue
             t = tube_numbers(tubes[s][n])
             cells.append(f"{t['anisotropy']:.4f}, {float(np.mean(tubes[s][n].normal_N)):.3f}")
         lines.append("| " + " | ".join(cells) + " |")

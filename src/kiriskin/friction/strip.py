@@ -48,7 +48,7 @@ from kiriskin import kinematics
 from kiriskin.admissibility import flat_panel_edge
 from kiriskin.design import Design
 from kiriskin.errors import AnalysisError, bad_value
-from kiriskin.friction.params import SKIN_PRESET, DragSetup
+from kiriskin.friction.params import REACH_SUBDIVISIONS, SKIN_PRESET, DragSetup
 from kiriskin.friction.symmetry import mirror_violations
 from kiriskin.friction.tube import foam_normal, owner_shares, point_owner, tip_owner
 from kiriskin.sim import bc as B
@@ -73,8 +73,18 @@ if not any(isinstance(f, _QuietDriver) for f in _DRIVER_LOG.filters):
 
 #: Default indentation of the tallest tip into the foam (mm).
 INDENTATION_MM: float = 1.0
+#: Increments of the press (``StripSetup.approach_increments``): the pressed state is the same in 1, 2 or
+#: 4 (to 3e-7 of the forces, measured on 37 designs), but with the tips' finer points a one-increment
+#: press leaves a quarter of a 32-design batch unconverged after ``STRIP_DROP_AFTER`` iterations (run
+#: again on their own: 22 designs/s against 27 with two, docs/notes).
+APPROACH_INCREMENTS: int = 2
 #: Start of the foam above the highest point before it is pressed in (mm).
 APPROACH_CLEARANCE: float = 0.05
+#: The parts of the facets within this multiple of the indentation below the highest point get the
+#: finer lattice (:func:`reach_refinement`): the foam meets the skin within the indentation; the margin
+#: covers a panel's tilt under the drag (a point pressed outside it is counted and warned:
+#: :func:`reach_misses`).
+REACH_FACTOR: float = 2.0
 #: Bisection steps of :func:`tube_theta` (θ to 2⁻⁶⁰ of θ*).
 BISECTIONS: int = 60
 
@@ -85,13 +95,17 @@ class StripSetup:
     ``drag.open_mm`` over ``n_axial`` cells, :func:`tube_theta`), ``indentation_mm`` of the tallest
     point into the foam and ``approach_increments`` to press it in;
     contact parameters (µ, foam) from ``drag`` (the strip's foam is flat: ``drag.roughness_rms`` is
-    not used)."""
+    not used); ``reach_subdivisions`` the lattice of the parts of the facets the foam can reach, the
+    strip's only contact points (:func:`reach_refinement`; ``None``: the facet lattice of
+    ``drag.subdivisions`` on every facet). ``drag.subdivisions`` 1 is node contact (no tips); other
+    values matter only with ``reach_subdivisions=None``."""
 
     drag: DragSetup = DragSetup()
     theta: float | None = None
     n_axial: int = 5
     indentation_mm: float = INDENTATION_MM
-    approach_increments: int = 1
+    approach_increments: int = APPROACH_INCREMENTS
+    reach_subdivisions: int | None = REACH_SUBDIVISIONS
 
     def __post_init__(self) -> None:
         if self.theta is not None and not (np.isfinite(self.theta) and self.theta > 0):
@@ -102,6 +116,12 @@ class StripSetup:
                 raise bad_value(key, "> 0 and finite", v)
         if int(self.approach_increments) != self.approach_increments or self.approach_increments < 1:
             raise bad_value("approach_increments", "an integer >= 1", self.approach_increments)
+        from kiriskin.sim.contact.quadrature import MAX_SUBDIVISIONS
+
+        rs = self.reach_subdivisions
+        if rs is not None and (isinstance(rs, bool) or not isinstance(rs, (int, np.integer))
+                               or not 1 <= rs <= MAX_SUBDIVISIONS):
+            raise bad_value("reach_subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}] or None", rs)
 
     def with_(self, **kw) -> "StripSetup":
         return replace(self, **kw)
@@ -340,7 +360,56 @@ def _contact(setup: StripSetup, strip: Strip):
     nodes = np.flatnonzero(area > 0)  # the N5B8 centres carry no area (and are backed)
     surf = Plane(point=(0.0, 0.0, APPROACH_CLEARANCE), normal=(0.0, 0.0, -1.0))
     contact = setup.drag.contact(surf, nodes, area[nodes])
+    corner = reach_refinement(setup)
+    if corner is not None:
+        contact = replace(contact, corner=corner)
     return contact, contact.setup(strip.model)
+
+
+def reach_refinement(setup: StripSetup):
+    """Where the strip's contact points are: the parts of the facets within :data:`REACH_FACTOR` × the
+    indentation of the highest point (every block's top is at ``z = 0``), at ``setup.reach_subdivisions``
+    per edge, the only parts of the skin the flat foam can meet
+    (:class:`~kiriskin.sim.contact.quadrature.CornerRefinement` with ``only``; :func:`reach_misses`
+    checks it); ``None`` (the facet lattice on every facet) when the drag's contact is at the nodes or
+    no refinement is asked for."""
+    from kiriskin.sim.contact.quadrature import CornerRefinement
+
+    if setup.drag.subdivisions == 1 or setup.reach_subdivisions is None:
+        return None
+    return CornerRefinement(level=-REACH_FACTOR * setup.indentation_mm, subdivisions=int(setup.reach_subdivisions),
+                            only=True)
+
+
+#: A contact point is on the level's cut when its reference height is within this of the level (mm).
+CUT_TOL: float = 1e-9
+
+
+def reach_misses(cs, strip: Strip, runs, contact) -> int:
+    """Where the foam pressed the skin outside the parts that carry contact points, at the end of each
+    slide of ``runs``: the nodes below the refinement's level that are inside the foam, plus the contact
+    points on the level's cuts that are in contact (on the flat foam the gap is linear over a facet, so
+    a part below the level presses only if one of its vertices does); 0 without a refinement."""
+    corner = contact.corner
+    if corner is None or cs.W is None:
+        return 0
+    n = np.asarray(corner.normal) / np.linalg.norm(corner.normal)
+    below = np.flatnonzero(strip.model.nodes @ n < corner.level)
+    cut = np.asarray(cs.nodes)[np.abs((cs.W @ strip.model.nodes) @ n - corner.level) <= CUT_TOL]
+    out = 0
+    for h in runs:
+        last = np.flatnonzero(h.step == 1)[-1]
+        x = strip.model.nodes[below] + np.asarray(h.z[last][: 3 * strip.model.n_nodes]).reshape(-1, 3)[below]
+        out += int((contact.surface.gap(x, h.surface_offset[last], derivatives=False)[0] < 0).sum())
+        out += int(np.isin(h.in_contact[last], cut).sum())
+    return out
+
+
+def _check_reach(cs, strip: Strip, runs, contact) -> None:
+    n = reach_misses(cs, strip, runs, contact)
+    if n:
+        log.warning("strip drag: the foam pressed the skin at %d points below the refined tips (more than "
+                    "REACH_FACTOR = %g indentations below the top), where it has no contact points", n, REACH_FACTOR)
 
 
 def _batch(cells: Sequence[OpenedCell], setup: StripSetup, *, careful: bool = False,
@@ -409,6 +478,7 @@ def _batch(cells: Sequence[OpenedCell], setup: StripSetup, *, careful: bool = Fa
             steady[b] &= bool(np.all(np.isin(touching, h.sliding[last])))
             steady[b] &= _settled(R[rec][:, rx].sum(axis=1), travel, window_mm)
             touch[d, b] = owner_shares(owner[mine], fn[mine])
+    _check_reach(cs, strip, runs, contact)
     dropped = np.zeros(len(cells), bool)
     for h in runs:
         dropped[h.dropped_blocks] = True
@@ -437,7 +507,7 @@ STRIP_MAX_CUTS: int = 1
 STRIP_DROP_AFTER: int = 14
 #: A design that fails alone is run once more carefully: the foam pressed in this many increments,
 #: with these iterations and cuts and full Newton steps (FIG4 converges only so).
-CAREFUL_APPROACH: int = 2
+CAREFUL_APPROACH: int = 4
 CAREFUL_MAX_ITER: int = 80
 CAREFUL_MAX_CUTS: int = 6
 #: Designs per block-diagonal batch (a batch that stops is halved; the contact driver's Newton damps

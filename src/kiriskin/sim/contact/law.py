@@ -45,6 +45,7 @@ import numpy as np
 from kiriskin.errors import AnalysisError, bad_value
 from kiriskin.sim import vec3
 from kiriskin.sim.contact.foundation import Foundation, tributary_area
+from kiriskin.sim.contact.quadrature import CornerRefinement
 from kiriskin.sim.contact.surfaces import Plane, RoughPlane
 
 #: Default normal penalty as a multiple of the median axial bar stiffness ``EA/L`` of the model.
@@ -72,7 +73,9 @@ class Contact:
     ``subdivisions``: 1, contact at the nodes; ``s > 1``, at the points of a lattice of ``s``
     subdivisions per edge on every facet of the model (:mod:`kiriskin.sim.contact.quadrature`: the
     foam's pressure integrated over the facets and their edges; the facets whose nodes are all in
-    ``nodes``; the areas are the lattice's, so ``area`` must be ``None``).
+    ``nodes``; the areas are the lattice's, so ``area`` must be ``None``); ``corner``: finer points
+    where the foam can reach (:class:`~kiriskin.sim.contact.quadrature.CornerRefinement`, facet points
+    then even with ``subdivisions`` 1).
     """
 
     surface: Plane | RoughPlane
@@ -96,6 +99,7 @@ class Contact:
     #: tests every node), so a spring-dragged block slips, stops and reloads: a saw-tooth
     kinetic_persists: bool = False
     subdivisions: int = 1
+    corner: CornerRefinement | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.surface, (Plane, RoughPlane)):
@@ -128,9 +132,17 @@ class Contact:
         sd = self.subdivisions
         if isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or not 1 <= sd <= MAX_SUBDIVISIONS:
             raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", sd)
-        if sd > 1 and self.area is not None:
-            raise bad_value("area", "None with subdivisions > 1 (the facet points' areas are the lattice's)",
+        if self.corner is not None and not isinstance(self.corner, CornerRefinement):
+            raise bad_value("corner", "a CornerRefinement or None", self.corner)
+        if self.facet_contact and self.area is not None:
+            raise bad_value("area", "None with subdivisions > 1 or a corner refinement (the facet points' areas "
+                            "are the lattice's)",
                             "given")
+
+    @property
+    def facet_contact(self) -> bool:
+        """The foam meets facet points (``subdivisions > 1`` or a ``corner`` refinement), not the nodes."""
+        return self.subdivisions > 1 or self.corner is not None
 
     def setup(self, model) -> "ContactSetup":
         """Resolve the contact points (the nodes, or the facet points) and their penalties on ``model``."""
@@ -140,7 +152,7 @@ class Contact:
         if idx.size and (idx.min() < 0 or idx.max() >= n):
             raise bad_value("Contact.nodes", f"node indices in [0, {n})", (int(idx.min()), int(idx.max())))
         W = facet = None
-        if self.subdivisions > 1:
+        if self.facet_contact:
             idx, area, W, facet = self._facet_points(model, idx)
         elif self.foundation is not None:
             area = tributary_area(model)[idx] if self.area is None else np.broadcast_to(
@@ -160,7 +172,7 @@ class Contact:
         """``(ids, area, W, facet)`` of the facet points whose nodes are all in ``idx``."""
         from kiriskin.sim.contact.quadrature import facet_points
 
-        fp = facet_points(model, self.subdivisions)
+        fp = facet_points(model, self.subdivisions, self.corner)
         inside = np.zeros(model.n_nodes, bool)
         inside[idx] = True
         W = fp.W.tocsr()

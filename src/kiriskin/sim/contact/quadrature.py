@@ -19,6 +19,7 @@ points whose positions are ``W x`` and whose forces return to the nodes by ``W�
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,8 +27,9 @@ import scipy.sparse as sp
 
 from kiriskin.errors import bad_value
 
-#: The most subdivisions per facet edge (``s² `` sub-triangles per triangle).
-MAX_SUBDIVISIONS: int = 16
+#: The most subdivisions per facet edge (``s²`` sub-triangles per triangle; a uniform lattice past 16
+#: is slow, a corner's (:class:`CornerRefinement`) covers a small part of a facet).
+MAX_SUBDIVISIONS: int = 64
 
 
 @dataclass(frozen=True)
@@ -103,28 +105,53 @@ def _unique_rows(keys: np.ndarray, radix: tuple[int, ...]):
     return keys[first], first, inv
 
 
-def facet_points(model, subdivisions: int) -> FacetPoints:
-    """The contact points of every facet of ``model`` at ``subdivisions`` per edge (module docstring).
+@dataclass(frozen=True)
+class CornerRefinement:
+    """Finer contact points where a foam can reach: on every facet triangle, the part at heights
+    ``h = x · normal >= level`` (mm, reference positions; ``normal`` need not be a unit vector, it is
+    normalised) gets a lattice of ``subdivisions`` per edge of its own.
 
-    >>> import numpy as np
-    >>> from kiriskin.sim.model import from_panels, Stiffness
-    >>> m = from_panels(np.array([[0, 0, 0], [2, 0, 0], [0, 2, 0.]]), [[0, 1, 2]], stiffness=Stiffness(E=1.0))
-    >>> fp = facet_points(m, 2)
-    >>> fp.n, float(fp.area.sum()), fp.node.tolist()
-    (6, 2.0, [0, 1, 2, -1, -1, -1])
+    A triangle with one vertex above the level is cut along the level line: the corner above it is
+    one piece (its two edges are the triangle's, cut where they cross the level), the rest a
+    trapezoid split in two, each piece with the facet lattice's subdivisions; a triangle with two or
+    three vertices above the level is refined whole. The pieces do not share points along their cuts
+    (a point there is two points at one position, each with its own piece's area), nor with the
+    neighbouring facets' lattices along an edge: the quadrature is the sum of the pieces', each the
+    lumped rule of its lattice.
+
+    ``only``: the parts above the level are the only contact points (the rest of the skin, where the
+    foam cannot reach, carries none): the caller checks that the foam did not press below the level
+    (on a flat surface a part presses only if one of its vertices does: the nodes below the level and
+    the points on the cuts, which are contact points).
     """
-    s = subdivisions
-    if isinstance(s, bool) or int(s) != s or not 1 <= s <= MAX_SUBDIVISIONS:
-        raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", s)
-    s = int(s)
-    if not model.panels:
-        raise bad_value("model", "a model with facets (panels) for facet contact points", "no panels")
-    tri, owner = _triangles(model)
-    X = model.nodes
-    # the lattice of one triangle: barycentric (i, j, k), i + j + k = s
+
+    level: float
+    subdivisions: int
+    normal: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    only: bool = False
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.normal, float).reshape(-1)
+        if n.shape != (3,) or not np.all(np.isfinite(n)) or not np.linalg.norm(n) > 0:
+            raise bad_value("normal", "a finite, nonzero 3-vector", self.normal)
+        object.__setattr__(self, "normal", tuple(float(v) for v in n))
+        lv = self.level
+        if isinstance(lv, bool) or not isinstance(lv, (int, float, np.integer, np.floating)) or not np.isfinite(lv):
+            raise bad_value("level", "a finite height (mm)", self.level)
+        sd = self.subdivisions
+        if isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or not 1 <= sd <= MAX_SUBDIVISIONS:
+            raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", sd)
+        if not isinstance(self.only, (bool, np.bool_)):
+            raise bad_value("only", "True or False", self.only)
+
+
+@functools.lru_cache(maxsize=None)
+def _lattice(s: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(lat (L, 3), subs (s², 3))``: the barycentric lattice ``(i, j, k)``, ``i + j + k = s``, of one
+    triangle and its sub-triangles as lattice indices."""
     lat = np.array([(i, j, s - i - j) for i in range(s + 1) for j in range(s + 1 - i)], np.int64)
     index = {tuple(v): n for n, v in enumerate(lat)}
-    subs = []  # sub-triangles of the lattice, as lattice indices
+    subs = []
     for i in range(s):
         for j in range(s - i):
             k = s - i - j
@@ -132,37 +159,125 @@ def facet_points(model, subdivisions: int) -> FacetPoints:
             if k >= 2:
                 subs.append((index[(i + 1, j, k - 1)], index[(i, j + 1, k - 1)], index[(i + 1, j + 1, k - 2)]))
     subs = np.array(subs, np.int64)
+    lat.flags.writeable = False
+    subs.flags.writeable = False
+    return lat, subs
+
+
+def _pieces(X3: np.ndarray, h: np.ndarray, level: float) -> list[tuple[np.ndarray, bool]]:
+    """The pieces of one triangle of vertices ``X3`` (3, 3) and heights ``h`` (3,) under
+    :class:`CornerRefinement`: a list of ``(V (3, 3) barycentric vertices of the piece in the
+    triangle, fine)``."""
+    above = np.flatnonzero(h >= level)
+    if len(above) != 1:
+        return [(np.eye(3), True)]
+    c = int(above[0])
+    a, b = [v for v in range(3) if v != c]
+    e = np.eye(3)
+    pb = e[c] + (h[c] - level) / (h[c] - h[b]) * (e[b] - e[c])
+    pa = e[c] + (h[c] - level) / (h[c] - h[a]) * (e[a] - e[c])
+    corner = (np.array([e[c], pb, pa]), True)
+    # the trapezoid pb, b, a, pa split along its shorter diagonal (a rule a mirror image keeps)
+    if np.linalg.norm((pb - e[a]) @ X3) <= np.linalg.norm((pa - e[b]) @ X3):
+        return [corner, (np.array([pb, e[b], e[a]]), False), (np.array([pb, e[a], pa]), False)]
+    return [corner, (np.array([pa, e[b], e[a]]), False), (np.array([pa, pb, e[b]]), False)]
+
+
+def facet_points(model, subdivisions: int, corner: CornerRefinement | None = None) -> FacetPoints:
+    """The contact points of every facet of ``model`` at ``subdivisions`` per edge (module docstring),
+    with the finer points of ``corner`` (:class:`CornerRefinement`) on the triangles that reach its
+    level.
+
+    >>> import numpy as np
+    >>> from kiriskin.sim.model import from_panels, Stiffness
+    >>> m = from_panels(np.array([[0, 0, 0], [2, 0, 0], [0, 2, 0.]]), [[0, 1, 2]], stiffness=Stiffness(E=1.0))
+    >>> fp = facet_points(m, 2)
+    >>> fp.n, float(fp.area.sum()), fp.node.tolist()
+    (6, 2.0, [0, 1, 2, -1, -1, -1])
+    >>> m2 = from_panels(np.array([[0, 0, 1], [2, 0, 0], [0, 2, 0.]]), [[0, 1, 2]], stiffness=Stiffness(E=1.0))
+    >>> fc = facet_points(m2, 2, CornerRefinement(level=0.5, subdivisions=4))   # the corner above z = 0.5
+    >>> round(float(fc.area.sum()), 12) == round(float(facet_points(m2, 2).area.sum()), 12)
+    True
+    """
+    s = subdivisions
+    if isinstance(s, bool) or int(s) != s or not 1 <= s <= MAX_SUBDIVISIONS:
+        raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", s)
+    s = int(s)
+    if corner is not None and not isinstance(corner, CornerRefinement):
+        raise bad_value("corner", "a CornerRefinement or None", corner)
+    if not model.panels:
+        raise bad_value("model", "a model with facets (panels) for facet contact points", "no panels")
+    tri, owner = _triangles(model)
+    X = model.nodes
     P = X[tri]  # (T, 3, 3)
     A = 0.5 * np.linalg.norm(np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]), axis=1)
-    T, L = len(tri), len(lat)
-    # one key per (triangle, lattice point), equal for the same point of two facets: a vertex is its
-    # node; an edge point its two nodes (sorted) and the weight of the first; else the facet's own
-    nodes = np.broadcast_to(tri[:, None, :], (T, L, 3))
-    w = np.broadcast_to(lat[None, :, :], (T, L, 3))
+    T = len(tri)
+    refined = np.zeros(T, bool)
+    if corner is not None:
+        Pc = P
+        n = np.asarray(corner.normal) / np.linalg.norm(corner.normal)
+        h = Pc @ n  # (T, 3)
+        refined = (h >= corner.level).any(axis=1)
+    if corner is not None and corner.only and not refined.any():
+        raise bad_value("corner", f"a level that some facet reaches (only its parts above carry points; the highest "
+                        f"vertex is at {float(h.max()):.6g})", corner.level)
+    plain = np.flatnonzero(~refined) if corner is None or not corner.only else np.zeros(0, np.int64)
+    lat, subs = _lattice(s)
+    L = len(lat)
+    # the plain triangles: one key per (triangle, lattice point), equal for the same point of two facets:
+    # a vertex is its node; an edge point its two nodes (sorted) and the weight of the first; else the
+    # facet's own
+    Tp = len(plain)
+    nodes = np.broadcast_to(tri[plain][:, None, :], (Tp, L, 3))
+    w = np.broadcast_to(lat[None, :, :], (Tp, L, 3))
     order3 = np.argsort(np.where(w > 0, nodes, np.iinfo(np.int64).max), axis=2, kind="stable")
     ns = np.take_along_axis(nodes, order3, axis=2)  # nonzero-weight nodes first, by node index
     ws = np.take_along_axis(w, order3, axis=2)
     count = (lat > 0).sum(axis=1)  # (L,) 1 vertex, 2 edge, 3 interior
-    kind = np.broadcast_to(count[None, :], (T, L))
-    tt = np.broadcast_to(np.arange(T)[:, None], (T, L))
-    ll = np.broadcast_to(np.arange(L)[None, :], (T, L))
-    keys = np.stack([kind,
-                     np.where(kind == 3, tt, ns[..., 0]),
-                     np.where(kind == 3, ll, np.where(kind == 2, ns[..., 1], 0)),
-                     np.where(kind == 2, ws[..., 0], 0)], axis=-1).reshape(-1, 4)
-    uniq, first, inv = _unique_rows(keys, (4, max(T, model.n_nodes), max(L, model.n_nodes), s + 1))
-    inv = inv.reshape(T, L)
+    kind = np.broadcast_to(count[None, :], (Tp, L))
+    tt = np.broadcast_to(plain[:, None], (Tp, L))
+    ll = np.broadcast_to(np.arange(L)[None, :], (Tp, L))
+    keys = [np.stack([kind,
+                      np.where(kind == 3, tt, ns[..., 0]),
+                      np.where(kind == 3, ll, np.where(kind == 2, ns[..., 1], 0)),
+                      np.where(kind == 2, ws[..., 0], 0)], axis=-1).reshape(-1, 4)]
+    pnodes, pw = [ns.reshape(-1, 3)], [ws.reshape(-1, 3) / s]
+    powner = [np.repeat(owner[plain], L)]
+    # each point's share of its sub-triangles' areas: (candidate rows, weights), in that order
+    sub_rows = [(np.arange(Tp)[:, None] * L + subs.ravel()[None, :]).ravel()]
+    sub_w = [np.repeat(A[plain] / (3.0 * len(subs)), 3 * len(subs))]
+    # the refined triangles, piece by piece: a vertex is its node, every other point its piece's own
+    row0, own = Tp * L, 0
+    for t in np.flatnonzero(refined):
+        for V, fine in _pieces(Pc[t], h[t], corner.level):
+            if corner.only and not fine:
+                continue
+            sp_ = corner.subdivisions if fine else s
+            lp, sbp = _lattice(sp_)
+            bary = (lp / sp_) @ V  # (Lp, 3) in the triangle's vertices
+            vert = (bary == 1.0).any(axis=1)
+            vnode = tri[t][np.argmax(bary, axis=1)]
+            k = np.where(vert, 1, 4)
+            keys.append(np.stack([k, np.where(vert, vnode, own + np.arange(len(lp))),
+                                  np.zeros(len(lp), np.int64), np.zeros(len(lp), np.int64)], axis=-1))
+            own += len(lp)
+            pnodes.append(np.broadcast_to(tri[t], (len(lp), 3)))
+            pw.append(bary)
+            powner.append(np.full(len(lp), owner[t]))
+            area = A[t] * abs(np.linalg.det(V))
+            sub_rows.append(row0 + sbp.ravel())
+            sub_w.append(np.full(3 * len(sbp), area / (3.0 * len(sbp))))
+            row0 += len(lp)
+    keys = np.concatenate(keys)
+    uniq, first, inv = _unique_rows(keys, (5, max(T, model.n_nodes, own), max(L, model.n_nodes), s + 1))
     n_pts = len(uniq)
-    # rows of W from each point's first occurrence: its nonzero weights over s
-    fn, fw = ns.reshape(-1, 3)[first], ws.reshape(-1, 3)[first]
-    k = uniq[:, 0]
-    mask = np.arange(3)[None, :] < k[:, None]
-    rows = np.repeat(np.arange(n_pts), k)
-    W = sp.csr_matrix((fw[mask] / s, (rows, fn[mask])), shape=(n_pts, model.n_nodes))
-    # each point's share of its sub-triangles' areas, summed in the order np.add.at would
-    area = np.bincount(inv[:, subs].ravel(), weights=np.repeat(A / (3.0 * len(subs)), 3 * len(subs)),
-                       minlength=n_pts)
-    node = np.where(k == 1, uniq[:, 1], -1)
-    facet = owner[first // L]
+    # rows of W from each point's first occurrence: its nonzero weights
+    fn, fw = np.concatenate(pnodes)[first], np.concatenate(pw)[first]
+    mask = fw != 0
+    rows = np.repeat(np.arange(n_pts), mask.sum(axis=1))
+    W = sp.csr_matrix((fw[mask], (rows, fn[mask])), shape=(n_pts, model.n_nodes))
+    area = np.bincount(inv[np.concatenate(sub_rows)], weights=np.concatenate(sub_w), minlength=n_pts)
+    node = np.where(uniq[:, 0] == 1, uniq[:, 1], -1)
+    facet = np.concatenate(powner)[first]
     # the nodes first, in node order (np.unique sorts the vertices' keys first, by node), then the rest
     return FacetPoints(W, area, node.astype(np.int64), facet.astype(np.int64))
