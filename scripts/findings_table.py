@@ -15,8 +15,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def refinement() -> str:
     """The contact-point refinement study: the strip of the paper's four designs and FIG4 and the coarse
     AP tube of tests/test_friction_tube.py at every subdivision count of REFINEMENT_SUBDIVISIONS (the
-    strip with its facets' lattice alone), then the strip with its tips alone (its default) at every count
-    of TIPS_STUDY."""
+    strip with its facets' lattice alone), then the strip with its tips alone (its default) and the tube
+    with tips on its facet lattice of 8 at every count of TIPS_STUDY."""
     sys.path.insert(0, str(ROOT / "tests"))
     from test_friction_tube import N_AXIAL, SETUP
 
@@ -34,6 +34,7 @@ def refinement() -> str:
         tubes[str(s)] = {"AP": predict_tube(catalogue.get("AP"), drag, n_axial=N_AXIAL)}
     for s in TIPS_STUDY:
         strips[f"tips {s}"] = predict_strip(designs, StripSetup(reach_subdivisions=s))
+        tubes[f"tips {s}"] = {"AP": predict_tube(catalogue.get("AP"), SETUP.with_(tip_subdivisions=s), n_axial=N_AXIAL)}
     return refinement_markdown(strips, tubes)
 
 

@@ -232,3 +232,25 @@ def test_only_the_refined_parts_are_a_subset_of_the_refined_lattice():
     assert expect > 0 and only.area.sum() == pytest.approx(expect, rel=QUAD_TOL)
     with pytest.raises(DesignError, match="level"):
         facet_points(m, 3, CornerRefinement(level=9.0, subdivisions=5, only=True))
+
+
+def test_a_corner_refinement_at_other_positions_cuts_the_material_facets_there():
+    """``positions``: the heights are taken, and the pieces cut, at a deformed state; the points are
+    material (the same barycentric pieces), their areas the reference's. Lifting the sheet's node 4 by
+    1 mm in ``positions`` refines its flap as the reference with node 4 1 mm higher would (the same
+    pieces), while the areas stay the reference sheet's."""
+    from kiriskin.errors import DesignError
+
+    m = _sheet()
+    X = m.nodes.copy()
+    lifted = X.copy()
+    lifted[4, 2] += 1.0
+    at = facet_points(m, 3, CornerRefinement(level=1.0, subdivisions=5, positions=lifted))
+    ref = facet_points(m.with_(nodes=lifted), 3, CornerRefinement(level=1.0, subdivisions=5))
+    assert at.n == ref.n > facet_points(m, 3).n
+    np.testing.assert_allclose((at.W @ lifted), (ref.W @ lifted), atol=1e-12)
+    assert at.area.sum() == pytest.approx(facet_points(m, 3).area.sum(), rel=QUAD_TOL)
+    with pytest.raises(DesignError, match="positions"):
+        facet_points(m, 3, CornerRefinement(level=1.0, subdivisions=5, positions=lifted[:3]))
+    with pytest.raises(DesignError, match="positions"):
+        CornerRefinement(level=1.0, subdivisions=5, positions=np.full((3, 2), 1.0))

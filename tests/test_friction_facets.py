@@ -206,7 +206,7 @@ def test_the_runtime_check_counts_where_the_foam_presses_below_the_tips():
         assert (S.reach_misses(cs, st, [h], contact) > 0) == some
 
 
-def test_the_cli_takes_the_tips_subdivisions(capsys):
+def test_the_cli_takes_the_tips_subdivisions(capsys, drag_setups):
     import json
 
     from kiriskin.cli import main
@@ -215,8 +215,10 @@ def test_the_cli_takes_the_tips_subdivisions(capsys):
     out = json.loads(capsys.readouterr().out.splitlines()[0])
     ref = predict_strip([catalogue.get("AP")], StripSetup(reach_subdivisions=4))
     assert out["anisotropy"] == pytest.approx(float(ref.anisotropy[0]), rel=1e-9)
-    assert main(["friction", "AP", "--tip-subdivisions", "4"]) == 2
-    assert "--tip-subdivisions" in capsys.readouterr().err
+    # the tube's tips: on top of its facet lattice (the fixture stops the drag where it starts)
+    assert main(["friction", "AP", "--tip-subdivisions", "4", "--quiet"]) == 2
+    assert drag_setups[-1].tip_subdivisions == 4 and drag_setups[-1].subdivisions == DragSetup().subdivisions
+    capsys.readouterr()
     assert main(["friction", "AP", "--strip", "--tip-subdivisions", "99"]) == 2
     assert "reach_subdivisions" in capsys.readouterr().err
     # the strip's contact points are its tips: a facet lattice would change nothing, node contact has no tips
@@ -224,3 +226,28 @@ def test_the_cli_takes_the_tips_subdivisions(capsys):
     assert "--tip-subdivisions" in capsys.readouterr().err
     assert main(["friction", "AP", "--strip", "--subdivisions", "1", "--tip-subdivisions", "4"]) == 2
     assert "node contact" in capsys.readouterr().err
+
+
+#: The coarse AP tube of tests/test_friction_tube.py (3 x 4, opened 12 mm, flat foam), 1 mm strokes.
+TUBE_TIPS = DragSetup(open_mm=12.0, stroke_mm=1.0, roughness_rms=0.0)
+
+
+@pytest.mark.slow
+def test_the_tubes_tips_refine_where_the_foam_presses():
+    """The tube's tips (``DragSetup.tip_subdivisions``, the parts of its facets within reach of the foam in
+    the opened tube, on top of the facet lattice): the normal force falls toward its refined value
+    (measured on this tube with 3 mm strokes: 1.583 N at the facet lattice of 8, 1.363, 1.316, 1.308,
+    1.305 at tips of 16, 32, 48, 64), and the tips at 32 are closer to 48 than the facet lattice of 16."""
+    from kiriskin.friction.findings import tube_numbers
+
+    ap = catalogue.get("AP")
+    runs = {k: predict_tube(ap, TUBE_TIPS.with_(**kw), n_axial=3) for k, kw in
+            (("u8", {}), ("u16", dict(subdivisions=16)), ("t16", dict(tip_subdivisions=16)),
+             ("t32", dict(tip_subdivisions=32)), ("t48", dict(tip_subdivisions=48)))}
+    assert all(p.message == "" for p in runs.values())
+    normal = {k: float(np.mean(p.normal_N)) for k, p in runs.items()}
+    aniso = {k: tube_numbers(p)["anisotropy"] for k, p in runs.items()}
+    err = {k: abs(v / normal["t48"] - 1.0) for k, v in normal.items()}
+    assert err["u8"] > err["t16"] > err["t32"]
+    assert err["t32"] < err["u16"]
+    assert abs(aniso["t32"] - aniso["t48"]) < abs(aniso["u8"] - aniso["t48"])

@@ -96,9 +96,9 @@ def register(sub) -> None:
     p.add_argument("--indentation", type=float, default=None,
                    help="strip: indentation of the tallest pop-up into the foam, mm (default 1)")
     p.add_argument("--tip-subdivisions", type=int, default=None, metavar="S",
-                   help="strip: contact points per edge of the parts of the facets the flat foam can reach (the "
-                        "tips), the strip's only contact points (docs/friction.md) (default "
-                        f"{P.REACH_SUBDIVISIONS})")
+                   help="contact points per edge of the parts of the facets the foam can reach (the tips; "
+                        "docs/friction.md): the strip's only contact points (default "
+                        f"{P.REACH_SUBDIVISIONS}); the tube's, on top of its facet lattice (default none)")
     p.add_argument("--ensemble", type=int, default=None, metavar="N",
                    help="--strip: run N samples of the unmeasured contact parameters (mu, mu-kinetic, foam modulus, "
                         "indentation, opening; docs/friction.md, Uncertainty); a parameter given on the command line "
@@ -157,7 +157,7 @@ TUBE_ONLY = (("--gap", "gap_mm"), ("--facing", "facing"), ("--stroke", "stroke_m
              ("--roughness", "roughness_rms"), ("--correlation", "roughness_correlation"), ("--seed", "seed"),
              ("--increments-per-mm", "increments_per_mm"), ("--csv", "csv"), ("--png", "png"))
 #: Options of the strip only.
-STRIP_ONLY = (("--indentation", "indentation"), ("--tip-subdivisions", "tip_subdivisions"))
+STRIP_ONLY = (("--indentation", "indentation"),)
 #: Tube options that the strip's ensemble takes for its own (the ensemble's seed, CSV and figure).
 ENSEMBLE_TAKES = ("--seed", "--csv", "--png")
 #: Options of an ensemble only: (flag, dest).
@@ -222,6 +222,8 @@ def run(args) -> int:
                                            "foam", "foam_plateau", "rod_stiffness", "subdivisions")}
     if args.ensemble is not None:
         given.pop("seed")  # the ensemble's
+    if not args.strip and args.tip_subdivisions is not None:  # the strip's tips are StripSetup's
+        given["tip_subdivisions"] = args.tip_subdivisions
     setup = DragSetup(**{k: v for k, v in given.items() if v is not None})
     if args.ensemble is not None:
         return _run_ensemble(args, designs, setup)

@@ -102,8 +102,9 @@ MAX_INCREMENT_MM: float = 0.125
 #: pressure integrated over the skin's facets. Node contact (1) puts each node's tributary area at the
 #: node's depth — a pop-up tip pressed in carries a third of its flap at full depth — and overestimates
 #: the foam's force 16x (median over 32 study-d strips; 5x on the coarse AP tube); at 8 the coarse AP
-#: tube's normal force is within 16 % of 16 subdivisions and its anisotropy within 0.02, at the cost of
-#: node contact (docs/friction.md, refinement study). The strip's tips get a lattice of their own
+#: tube's normal force is 16 % above 16 subdivisions' and 20 % above its value with tips of 32
+#: (``DragSetup.tip_subdivisions``), its anisotropy 0.02 above both, at the cost of node contact
+#: (docs/friction.md, refinement study). The strip's contact points are its tips
 #: (:data:`REACH_SUBDIVISIONS`).
 SUBDIVISIONS: int = 8
 #: Contact points per edge of the strip's tips: the parts of its facets within ``REACH_FACTOR`` × the
@@ -115,6 +116,12 @@ SUBDIVISIONS: int = 8
 #: 3.8 % (4.9 %) and 0.0007 (0.0044), but FIG4's anisotropy 1.010 against 0.997 (the wrong side of 1);
 #: 16 at the tips 0.6 % (1.1 %) and 0.0003 (0.0021), FIG4 0.997 (docs/friction.md, refinement study).
 REACH_SUBDIVISIONS: int = 16
+
+
+#: The tube's tips (``DragSetup.tip_subdivisions``) are the parts of its facets within this distance (mm),
+#: plus the rough foam's largest height, of the foam's plane, in the opened tube before it meets the foam:
+#: the skin is pushed back by the foam, and this covers a panel's tilt toward it under the drag.
+TIP_MARGIN_MM: float = 1.0
 
 
 def default_increments_per_mm(correlation_mm: float) -> float:
@@ -157,7 +164,10 @@ class DragSetup:
     rod, load cell and crosshead between the drive and the tube, :func:`kiriskin.friction.tube.rod_spring`;
     ``None``: a rigid rod); ``subdivisions`` where the foam meets the skin: 1, at the nodes (their
     tributary areas); ``s > 1``, at a lattice of ``s`` subdivisions per edge on every facet
-    (:class:`~kiriskin.sim.contact.Contact`'s ``subdivisions``: faces and edges meet the foam between nodes).
+    (:class:`~kiriskin.sim.contact.Contact`'s ``subdivisions``: faces and edges meet the foam between nodes);
+    ``tip_subdivisions`` the tube's finer lattice on the parts of its facets the foam can reach (within
+    :data:`TIP_MARGIN_MM` and the roughness's bound of the foam's plane in the opened tube; ``None``: none;
+    the strip's is ``StripSetup.reach_subdivisions``).
     """
 
     open_mm: float = OPEN_MM
@@ -181,6 +191,7 @@ class DragSetup:
     rate_mm_s: float = RATE_MM_S
     rod_stiffness: float | None = None
     subdivisions: int = SUBDIVISIONS
+    tip_subdivisions: int | None = None
 
     def __post_init__(self) -> None:
         _positive("open_mm", self.open_mm, allow_zero=True)
@@ -221,6 +232,12 @@ class DragSetup:
         sd = self.subdivisions
         if isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or not 1 <= sd <= MAX_SUBDIVISIONS:
             raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}] (contact points per facet edge)", sd)
+        ts = self.tip_subdivisions
+        if ts is not None and (isinstance(ts, bool) or not isinstance(ts, (int, np.integer))
+                               or not 1 <= ts <= MAX_SUBDIVISIONS):
+            raise bad_value("tip_subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}] or None", ts)
+        if ts is not None and sd == 1:
+            raise bad_value("tip_subdivisions", "None with subdivisions 1 (node contact has no tips)", ts)
 
     @property
     def per_mm(self) -> float:

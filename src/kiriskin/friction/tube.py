@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -382,6 +382,8 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
             progress(0.2 + 0.8 * min(done / total, 1.0))
 
     contact_start = _shifted(contact, start)
+    if setup.tip_subdivisions is not None:
+        contact_start = replace(contact_start, corner=tip_refinement(setup, surf, gap, x_open, model))
     stepping = CONTACT.with_(max_iter=DRAG_MAX_ITER, max_move=DRAG_MAX_JUMP, damping=DRAG_DAMPING)
     h = run_steps(model, bcs, steps, contact=contact_start, z0=z_open, progress=tick, stepping=stepping,
                   inertia=Inertia(density=preset.material.density, mass=mass))
@@ -508,6 +510,25 @@ def energy_ledger(h, rows: np.ndarray, model, contact) -> EnergyLedger:
     stored = np.asarray(h.energy, float)[rows] + foam_e
     friction = np.asarray(h.dissipation, float)[rows]
     return EnergyLedger(work, stored, friction - friction[0], np.asarray(h.kinetic, float)[rows])
+
+
+def tip_refinement(setup: DragSetup, surface, gap: float, x_open: np.ndarray, model):
+    """The tube's tips (``setup.tip_subdivisions``): the parts of its facets, in the opened tube
+    ``x_open``, within :data:`~kiriskin.friction.params.TIP_MARGIN_MM` plus the rough foam's largest
+    height of the foam's plane at ``gap`` (:class:`~kiriskin.sim.contact.quadrature.CornerRefinement`
+    at those positions; the rest of the skin keeps its facet lattice). ``model`` is the drag's (it may
+    have the rod's drive node after the tube's, which stays where it is)."""
+    from kiriskin.friction.params import TIP_MARGIN_MM
+    from kiriskin.sim.contact import RoughPlane
+    from kiriskin.sim.contact.quadrature import CornerRefinement
+
+    plane = surface.plane if isinstance(surface, RoughPlane) else surface
+    u = -np.asarray(plane.normal, float)  # outward, toward the foam
+    bound = surface.bound  # the rough foam's largest height over its plane (a plane: 0)
+    x = np.array(model.nodes, float)
+    x[: len(x_open)] = x_open
+    return CornerRefinement(level=gap - bound - TIP_MARGIN_MM, subdivisions=int(setup.tip_subdivisions),
+                            normal=tuple(u), positions=x)
 
 
 def _shifted(contact, start: np.ndarray):

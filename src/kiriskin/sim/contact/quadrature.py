@@ -20,7 +20,7 @@ points whose positions are ``W x`` and whose forces return to the nodes by ``W�
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -108,8 +108,8 @@ def _unique_rows(keys: np.ndarray, radix: tuple[int, ...]):
 @dataclass(frozen=True)
 class CornerRefinement:
     """Finer contact points where a foam can reach: on every facet triangle, the part at heights
-    ``h = x · normal >= level`` (mm, reference positions; ``normal`` need not be a unit vector, it is
-    normalised) gets a lattice of ``subdivisions`` per edge of its own.
+    ``h = x · normal >= level`` (mm, at the reference positions or ``positions``; ``normal`` need not be
+    a unit vector, it is normalised) gets a lattice of ``subdivisions`` per edge of its own.
 
     A triangle with one vertex above the level is cut along the level line: the corner above it is
     one piece (its two edges are the triangle's, cut where they cross the level), the rest a
@@ -123,12 +123,18 @@ class CornerRefinement:
     foam cannot reach, carries none): the caller checks that the foam did not press below the level
     (on a flat surface a part presses only if one of its vertices does: the nodes below the level and
     the points on the cuts, which are contact points).
+
+    ``positions``: the nodes' positions (N, 3) at which the heights are taken and the pieces cut (a
+    deformed state of the model, e.g. a tube opened before it meets the foam; ``None``: the
+    reference). The pieces are material (barycentric) parts of the facets; their areas are the
+    reference's.
     """
 
     level: float
     subdivisions: int
     normal: tuple[float, float, float] = (0.0, 0.0, 1.0)
     only: bool = False
+    positions: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         n = np.asarray(self.normal, float).reshape(-1)
@@ -143,6 +149,12 @@ class CornerRefinement:
             raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", sd)
         if not isinstance(self.only, (bool, np.bool_)):
             raise bad_value("only", "True or False", self.only)
+        if self.positions is not None:
+            x = np.array(self.positions, dtype=float)
+            if x.ndim != 2 or x.shape[1] != 3 or not np.all(np.isfinite(x)):
+                raise bad_value("positions", "finite node positions of shape (N, 3) or None", np.shape(x))
+            x.flags.writeable = False
+            object.__setattr__(self, "positions", x)
 
 
 @functools.lru_cache(maxsize=None)
@@ -215,6 +227,11 @@ def facet_points(model, subdivisions: int, corner: CornerRefinement | None = Non
     refined = np.zeros(T, bool)
     if corner is not None:
         Pc = P
+        if corner.positions is not None:
+            if corner.positions.shape != X.shape:
+                raise bad_value("corner.positions", f"one position per node of the model ({X.shape})",
+                                corner.positions.shape)
+            Pc = corner.positions[tri]
         n = np.asarray(corner.normal) / np.linalg.norm(corner.normal)
         h = Pc @ n  # (T, 3)
         refined = (h >= corner.level).any(axis=1)
