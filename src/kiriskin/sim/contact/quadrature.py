@@ -176,23 +176,48 @@ def _lattice(s: int) -> tuple[np.ndarray, np.ndarray]:
     return lat, subs
 
 
-def _pieces(X3: np.ndarray, h: np.ndarray, level: float) -> list[tuple[np.ndarray, bool]]:
-    """The pieces of one triangle of vertices ``X3`` (3, 3) and heights ``h`` (3,) under
-    :class:`CornerRefinement`: a list of ``(V (3, 3) barycentric vertices of the piece in the
-    triangle, fine)``."""
-    above = np.flatnonzero(h >= level)
-    if len(above) != 1:
-        return [(np.eye(3), True)]
-    c = int(above[0])
-    a, b = [v for v in range(3) if v != c]
+#: The two vertices other than each one, in order: ``_OTHERS[c] = (a, b)``.
+_OTHERS = np.array([[1, 2], [0, 2], [0, 1]], np.int64)
+
+
+def _pieces(X3: np.ndarray, h: np.ndarray, level: float, only: bool):
+    """The pieces of triangles of vertices ``X3`` (R, 3, 3) and heights ``h`` (R, 3) that reach ``level``
+    (:class:`CornerRefinement`), all at once: ``(owner (M,) the triangle of each piece, V (M, 3, 3) its
+    barycentric vertices in its triangle, fine (M,))``, in the order of the triangles and, within one,
+    the corner before the trapezoid's two halves (dropped with ``only``)."""
+    R = len(h)
+    above = h >= level
+    corner = above.sum(axis=1) == 1  # one vertex above the level: cut along the level line
     e = np.eye(3)
-    pb = e[c] + (h[c] - level) / (h[c] - h[b]) * (e[b] - e[c])
-    pa = e[c] + (h[c] - level) / (h[c] - h[a]) * (e[a] - e[c])
-    corner = (np.array([e[c], pb, pa]), True)
-    # the trapezoid pb, b, a, pa split along its shorter diagonal (a rule a mirror image keeps)
-    if np.linalg.norm((pb - e[a]) @ X3) <= np.linalg.norm((pa - e[b]) @ X3):
-        return [corner, (np.array([pb, e[b], e[a]]), False), (np.array([pb, e[a], pa]), False)]
-    return [corner, (np.array([pa, e[b], e[a]]), False), (np.array([pa, pb, e[b]]), False)]
+    owner = [np.arange(R)]
+    V = [np.broadcast_to(e, (R, 3, 3)).copy()]  # a whole triangle: the triangle itself
+    order = [np.zeros(R, np.int64)]
+    fine = [np.ones(R, bool)]
+    k = np.flatnonzero(corner)
+    if len(k):
+        c = np.argmax(above[k], axis=1)
+        a, b = _OTHERS[c, 0], _OTHERS[c, 1]
+        hk = h[k]
+        r = np.arange(len(k))
+        hc = hk[r, c]
+        ec, ea, eb = e[c], e[a], e[b]
+        pb = ec + ((hc - level) / (hc - hk[r, b]))[:, None] * (eb - ec)
+        pa = ec + ((hc - level) / (hc - hk[r, a]))[:, None] * (ea - ec)
+        V[0][k] = np.stack([ec, pb, pa], axis=1)  # the corner above the level
+        if not only:
+            # the trapezoid pb, b, a, pa split along its shorter diagonal (a rule a mirror image keeps)
+            Xk = X3[k]
+            first = (np.linalg.norm(np.einsum("rk,rkj->rj", pb - ea, Xk), axis=1)
+                     <= np.linalg.norm(np.einsum("rk,rkj->rj", pa - eb, Xk), axis=1))
+            f = first[:, None, None]
+            V += [np.where(f, np.stack([pb, eb, ea], axis=1), np.stack([pa, eb, ea], axis=1)),
+                  np.where(f, np.stack([pb, ea, pa], axis=1), np.stack([pa, pb, eb], axis=1))]
+            owner += [k, k]
+            order += [np.ones(len(k), np.int64), np.full(len(k), 2)]
+            fine += [np.zeros(len(k), bool), np.zeros(len(k), bool)]
+    owner, V, order, fine = (np.concatenate(x) for x in (owner, V, order, fine))
+    srt = np.lexsort((order, owner))
+    return owner[srt], V[srt], fine[srt]
 
 
 def facet_points(model, subdivisions: int, corner: CornerRefinement | None = None) -> FacetPoints:
@@ -263,28 +288,45 @@ def facet_points(model, subdivisions: int, corner: CornerRefinement | None = Non
     # each point's share of its sub-triangles' areas: (candidate rows, weights), in that order
     sub_rows = [(np.arange(Tp)[:, None] * L + subs.ravel()[None, :]).ravel()]
     sub_w = [np.repeat(A[plain] / (3.0 * len(subs)), 3 * len(subs))]
-    # the refined triangles, piece by piece: a vertex is its node, every other point its piece's own
-    row0, own = Tp * L, 0
-    for t in np.flatnonzero(refined):
-        for V, fine in _pieces(Pc[t], h[t], corner.level):
-            if corner.only and not fine:
-                continue
-            sp_ = corner.subdivisions if fine else s
-            lp, sbp = _lattice(sp_)
-            bary = (lp / sp_) @ V  # (Lp, 3) in the triangle's vertices
-            vert = (bary == 1.0).any(axis=1)
-            vnode = tri[t][np.argmax(bary, axis=1)]
-            k = np.where(vert, 1, 4)
-            keys.append(np.stack([k, np.where(vert, vnode, own + np.arange(len(lp))),
-                                  np.zeros(len(lp), np.int64), np.zeros(len(lp), np.int64)], axis=-1))
-            own += len(lp)
-            pnodes.append(np.broadcast_to(tri[t], (len(lp), 3)))
-            pw.append(bary)
-            powner.append(np.full(len(lp), owner[t]))
-            area = A[t] * abs(np.linalg.det(V))
-            sub_rows.append(row0 + sbp.ravel())
-            sub_w.append(np.full(3 * len(sbp), area / (3.0 * len(sbp))))
-            row0 += len(lp)
+    # the refined triangles' pieces: a vertex is its node, every other point its piece's own
+    own = 0
+    rt = np.flatnonzero(refined)
+    if len(rt):
+        pt, V, fine = _pieces(Pc[rt], h[rt], corner.level, corner.only)
+        pt = rt[pt]  # each piece's triangle
+        sp_ = np.where(fine, corner.subdivisions, s)
+        Lp = (sp_ + 1) * (sp_ + 2) // 2
+        start = np.concatenate([[0], np.cumsum(Lp)[:-1]])  # each piece's first candidate row (after the plain)
+        own = int(Lp.sum())
+        M = own
+        kk = np.empty((M, 4), np.int64)
+        nn = np.empty((M, 3), np.int64)
+        bb = np.empty((M, 3))
+        oo = np.empty(M, np.int64)
+        rows_g, w_g, at_g = [], [], []
+        for sg in np.unique(sp_):  # one group per lattice: all its pieces at once
+            g = np.flatnonzero(sp_ == sg)
+            lp, sbp = _lattice(int(sg))
+            bary = np.matmul((lp / sg)[None], V[g])  # (G, Lp, 3) in the triangle's vertices
+            vert = (bary == 1.0).any(axis=2)
+            vnode = np.take_along_axis(tri[pt[g]], np.argmax(bary, axis=2), axis=1)
+            rows = start[g][:, None] + np.arange(len(lp))[None, :]
+            kk[rows] = np.stack([np.where(vert, 1, 4), np.where(vert, vnode, rows), np.zeros_like(rows),
+                                 np.zeros_like(rows)], axis=-1)
+            nn[rows] = tri[pt[g]][:, None, :]
+            bb[rows] = bary
+            oo[rows] = owner[pt[g]][:, None]
+            area = A[pt[g]] * np.abs(np.linalg.det(V[g]))
+            rows_g.append((Tp * L + start[g][:, None] + sbp.ravel()[None, :]).ravel())
+            w_g.append(np.repeat(area / (3.0 * len(sbp)), 3 * len(sbp)))
+            at_g.append(np.repeat(g, 3 * len(sbp)))
+        srt = np.argsort(np.concatenate(at_g), kind="stable")  # the pieces' order, as one loop would
+        keys.append(kk)
+        pnodes.append(nn)
+        pw.append(bb)
+        powner.append(oo)
+        sub_rows.append(np.concatenate(rows_g)[srt])
+        sub_w.append(np.concatenate(w_g)[srt])
     keys = np.concatenate(keys)
     uniq, first, inv = _unique_rows(keys, (5, max(T, model.n_nodes, own), max(L, model.n_nodes), s + 1))
     n_pts = len(uniq)
