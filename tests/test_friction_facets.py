@@ -251,3 +251,23 @@ def test_the_tubes_tips_refine_where_the_foam_presses():
     assert err["u8"] > err["t16"] > err["t32"]
     assert err["t32"] < err["u16"]
     assert abs(aniso["t32"] - aniso["t48"]) < abs(aniso["u8"] - aniso["t48"])
+
+
+def test_the_tubes_tips_reach_four_rms_heights_of_a_rough_foam():
+    """On the rough foam the tips' level is the foam's plane less TIP_MARGIN_MM and TIP_ROUGHNESS_RMS RMS
+    heights (the profile's largest height Σ|a_m| is far larger: it would refine much of the skin)."""
+    from kiriskin.friction.params import TIP_MARGIN_MM, TIP_ROUGHNESS_RMS
+    from kiriskin.friction.tube import foam_profile, tip_refinement
+    from kiriskin.sim.contact import Plane, RoughPlane
+    from kiriskin.sim.model import Stiffness, from_panels
+
+    setup = DragSetup(tip_subdivisions=8)
+    m = from_panels(np.array([[0, 0, 0], [4, 0, 0], [0, 4, 1.0]]), [[0, 1, 2]], stiffness=Stiffness(E=1.0))
+    gap = 3.0
+    flat = Plane(point=(0.0, 0.0, gap), normal=(0.0, 0.0, -1.0))
+    rough = RoughPlane(plane=flat, profile=foam_profile(setup))
+    c = tip_refinement(setup, rough, gap, m.nodes, m)
+    assert rough.bound > TIP_ROUGHNESS_RMS * setup.roughness_rms
+    assert c.level == pytest.approx(gap - TIP_MARGIN_MM - TIP_ROUGHNESS_RMS * setup.roughness_rms, rel=1e-12)
+    assert c.normal == (0.0, 0.0, 1.0) and c.subdivisions == 8 and not c.only
+    assert tip_refinement(setup, flat, gap, m.nodes, m).level == pytest.approx(gap - TIP_MARGIN_MM, rel=1e-12)

@@ -119,9 +119,14 @@ REACH_SUBDIVISIONS: int = 16
 
 
 #: The tube's tips (``DragSetup.tip_subdivisions``) are the parts of its facets within this distance (mm),
-#: plus the rough foam's largest height, of the foam's plane, in the opened tube before it meets the foam:
+#: plus the rough foam's reach (:data:`TIP_ROUGHNESS_RMS`), of the foam's plane, in the opened tube before it
+#: meets the foam:
 #: the skin is pushed back by the foam, and this covers a panel's tilt toward it under the drag.
 TIP_MARGIN_MM: float = 1.0
+#: On a rough foam the tube's tips reach down by at most this many RMS heights of the profile (or by its
+#: largest height ``Σ|a_m|``, if smaller): the random profile's heights are Gaussian, and a crest beyond
+#: 4 RMS (a chance of about 3e-5 at a point) still meets the facet lattice, which the rest of the skin keeps.
+TIP_ROUGHNESS_RMS: float = 4.0
 
 
 def default_increments_per_mm(correlation_mm: float) -> float:
@@ -166,7 +171,7 @@ class DragSetup:
     tributary areas); ``s > 1``, at a lattice of ``s`` subdivisions per edge on every facet
     (:class:`~kiriskin.sim.contact.Contact`'s ``subdivisions``: faces and edges meet the foam between nodes);
     ``tip_subdivisions`` the tube's finer lattice on the parts of its facets the foam can reach (within
-    :data:`TIP_MARGIN_MM` and the roughness's bound of the foam's plane in the opened tube; ``None``: none;
+    :data:`TIP_MARGIN_MM` and the roughness's reach of the foam's plane in the opened tube; ``None``: none;
     the strip's is ``StripSetup.reach_subdivisions``).
     """
 

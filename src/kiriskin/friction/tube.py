@@ -514,17 +514,18 @@ def energy_ledger(h, rows: np.ndarray, model, contact) -> EnergyLedger:
 
 def tip_refinement(setup: DragSetup, surface, gap: float, x_open: np.ndarray, model):
     """The tube's tips (``setup.tip_subdivisions``): the parts of its facets, in the opened tube
-    ``x_open``, within :data:`~kiriskin.friction.params.TIP_MARGIN_MM` plus the rough foam's largest
-    height of the foam's plane at ``gap`` (:class:`~kiriskin.sim.contact.quadrature.CornerRefinement`
-    at those positions; the rest of the skin keeps its facet lattice). ``model`` is the drag's (it may
-    have the rod's drive node after the tube's, which stays where it is)."""
-    from kiriskin.friction.params import TIP_MARGIN_MM
+    ``x_open``, within :data:`~kiriskin.friction.params.TIP_MARGIN_MM` plus the rough foam's reach
+    (:data:`~kiriskin.friction.params.TIP_ROUGHNESS_RMS` RMS heights, at most its largest height) of
+    the foam's plane at ``gap`` (:class:`~kiriskin.sim.contact.quadrature.CornerRefinement` at those
+    positions; the rest of the skin keeps its facet lattice). ``model`` is the drag's (it may have the
+    rod's drive node after the tube's, which stays where it is)."""
+    from kiriskin.friction.params import TIP_MARGIN_MM, TIP_ROUGHNESS_RMS
     from kiriskin.sim.contact import RoughPlane
     from kiriskin.sim.contact.quadrature import CornerRefinement
 
     plane = surface.plane if isinstance(surface, RoughPlane) else surface
     u = -np.asarray(plane.normal, float)  # outward, toward the foam
-    bound = surface.bound  # the rough foam's largest height over its plane (a plane: 0)
+    bound = min(surface.bound, TIP_ROUGHNESS_RMS * setup.roughness_rms)  # a plane: 0
     x = np.array(model.nodes, float)
     x[: len(x_open)] = x_open
     return CornerRefinement(level=gap - bound - TIP_MARGIN_MM, subdivisions=int(setup.tip_subdivisions),
