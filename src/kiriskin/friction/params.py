@@ -232,17 +232,13 @@ class DragSetup:
         _positive("rate_mm_s", self.rate_mm_s)
         if self.rod_stiffness is not None:
             _positive("rod_stiffness", self.rod_stiffness)
-        from kiriskin.sim.contact.quadrature import MAX_SUBDIVISIONS
+        from kiriskin.sim.contact.quadrature import check_subdivisions
 
-        sd = self.subdivisions
-        if isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or not 1 <= sd <= MAX_SUBDIVISIONS:
-            raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}] (contact points per facet edge)", sd)
-        ts = self.tip_subdivisions
-        if ts is not None and (isinstance(ts, bool) or not isinstance(ts, (int, np.integer))
-                               or not 1 <= ts <= MAX_SUBDIVISIONS):
-            raise bad_value("tip_subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}] or None", ts)
-        if ts is not None and sd == 1:
-            raise bad_value("tip_subdivisions", "None with subdivisions 1 (node contact has no tips)", ts)
+        check_subdivisions("subdivisions", self.subdivisions, note=" (contact points per facet edge)")
+        check_subdivisions("tip_subdivisions", self.tip_subdivisions, optional=True)
+        if self.tip_subdivisions is not None and self.subdivisions == 1:
+            raise bad_value("tip_subdivisions", "None with subdivisions 1 (node contact has no tips)",
+                            self.tip_subdivisions)
 
     @property
     def per_mm(self) -> float:

@@ -116,12 +116,9 @@ class StripSetup:
                 raise bad_value(key, "> 0 and finite", v)
         if int(self.approach_increments) != self.approach_increments or self.approach_increments < 1:
             raise bad_value("approach_increments", "an integer >= 1", self.approach_increments)
-        from kiriskin.sim.contact.quadrature import MAX_SUBDIVISIONS
+        from kiriskin.sim.contact.quadrature import check_subdivisions
 
-        rs = self.reach_subdivisions
-        if rs is not None and (isinstance(rs, bool) or not isinstance(rs, (int, np.integer))
-                               or not 1 <= rs <= MAX_SUBDIVISIONS):
-            raise bad_value("reach_subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}] or None", rs)
+        check_subdivisions("reach_subdivisions", self.reach_subdivisions, optional=True)
 
     def with_(self, **kw) -> "StripSetup":
         return replace(self, **kw)

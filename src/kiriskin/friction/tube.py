@@ -520,11 +520,9 @@ def tip_refinement(setup: DragSetup, surface, gap: float, x_open: np.ndarray, mo
     positions; the rest of the skin keeps its facet lattice). ``model`` is the drag's (it may have the
     rod's drive node after the tube's, which stays where it is)."""
     from kiriskin.friction.params import TIP_MARGIN_MM, TIP_ROUGHNESS_RMS
-    from kiriskin.sim.contact import RoughPlane
     from kiriskin.sim.contact.quadrature import CornerRefinement
 
-    plane = surface.plane if isinstance(surface, RoughPlane) else surface
-    u = -np.asarray(plane.normal, float)  # outward, toward the foam
+    u = -np.asarray(surface.normal, float)  # outward, toward the foam (a rough plane's is its plane's)
     bound = min(surface.bound, TIP_ROUGHNESS_RMS * setup.roughness_rms)  # a plane: 0
     x = np.array(model.nodes, float)
     x[: len(x_open)] = x_open

@@ -45,7 +45,7 @@ import numpy as np
 from kiriskin.errors import AnalysisError, bad_value
 from kiriskin.sim import vec3
 from kiriskin.sim.contact.foundation import Foundation, tributary_area
-from kiriskin.sim.contact.quadrature import CornerRefinement
+from kiriskin.sim.contact.quadrature import CornerRefinement, check_subdivisions
 from kiriskin.sim.contact.surfaces import Plane, RoughPlane
 
 #: Default normal penalty as a multiple of the median axial bar stiffness ``EA/L`` of the model.
@@ -127,11 +127,7 @@ class Contact:
                             "compression)", self.method)
         if isinstance(self.nodes, str) and self.nodes != "all":
             raise bad_value("nodes", "node indices or 'all'", self.nodes)
-        from kiriskin.sim.contact.quadrature import MAX_SUBDIVISIONS
-
-        sd = self.subdivisions
-        if isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or not 1 <= sd <= MAX_SUBDIVISIONS:
-            raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", sd)
+        check_subdivisions("subdivisions", self.subdivisions)
         if self.corner is not None and not isinstance(self.corner, CornerRefinement):
             raise bad_value("corner", "a CornerRefinement or None", self.corner)
         if self.facet_contact and self.area is not None:

@@ -32,6 +32,15 @@ from kiriskin.errors import bad_value
 MAX_SUBDIVISIONS: int = 64
 
 
+def check_subdivisions(key: str, value, *, optional: bool = False, note: str = "") -> None:
+    """Refuse ``value`` unless it is an integer in ``[1, MAX_SUBDIVISIONS]`` (or ``None`` with
+    ``optional``), naming ``key``; ``note`` is added to the condition."""
+    if optional and value is None:
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= MAX_SUBDIVISIONS:
+        raise bad_value(key, f"an integer in [1, {MAX_SUBDIVISIONS}]{note}{' or None' if optional else ''}", value)
+
+
 @dataclass(frozen=True)
 class FacetPoints:
     """Contact points of a model's facets: ``W`` (P, N) the linear interpolation of each point from the
@@ -144,9 +153,7 @@ class CornerRefinement:
         lv = self.level
         if isinstance(lv, bool) or not isinstance(lv, (int, float, np.integer, np.floating)) or not np.isfinite(lv):
             raise bad_value("level", "a finite height (mm)", self.level)
-        sd = self.subdivisions
-        if isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or not 1 <= sd <= MAX_SUBDIVISIONS:
-            raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", sd)
+        check_subdivisions("subdivisions", self.subdivisions)
         if not isinstance(self.only, (bool, np.bool_)):
             raise bad_value("only", "True or False", self.only)
         if self.positions is not None:
@@ -298,11 +305,10 @@ def facet_points(model, subdivisions: int, corner: CornerRefinement | None = Non
         Lp = (sp_ + 1) * (sp_ + 2) // 2
         start = np.concatenate([[0], np.cumsum(Lp)[:-1]])  # each piece's first candidate row (after the plain)
         own = int(Lp.sum())
-        M = own
-        kk = np.empty((M, 4), np.int64)
-        nn = np.empty((M, 3), np.int64)
-        bb = np.empty((M, 3))
-        oo = np.empty(M, np.int64)
+        kk = np.empty((own, 4), np.int64)
+        nn = np.empty((own, 3), np.int64)
+        bb = np.empty((own, 3))
+        oo = np.empty(own, np.int64)
         rows_g, w_g, at_g = [], [], []
         for sg in np.unique(sp_):  # one group per lattice: all its pieces at once
             g = np.flatnonzero(sp_ == sg)
