@@ -203,7 +203,7 @@ def test_the_runtime_check_counts_where_the_foam_presses_below_the_tips():
                                          Step(surface_move=(-1.0, 0, 0), increments=2, predictor=False)],
                       contact=contact, stepping=CONTACT, inertia=Inertia(crossing=None))
         assert h.completed, h.message
-        assert (S.reach_misses(cs, st, [h], contact) > 0) == some
+        assert (S.reach_misses(cs, st, [h]) > 0) == some
 
 
 def test_the_cli_takes_the_tips_subdivisions(capsys, drag_setups):

@@ -86,8 +86,7 @@ TIPS_STUDY: tuple[int, ...] = (4, 8, 16, 32)
 def refinement_markdown(strips: dict, tubes: dict) -> str:
     """The contact-point refinement study as a Markdown table: per row label (``strips``' keys), the
     strip's anisotropy and normal force of each design (``strips[label]``, a StripResult) and the coarse
-    tube's anisotropy and mean normal force (``tubes[label]``: ``{design: TubePrediction}``; "—" for a
-    label without a tube)."""
+    tube's anisotropy and mean normal force (``tubes[label]``: ``{design: TubePrediction}``)."""
     from kiriskin.friction.findings import tube_numbers
 
     names = [d.name for d in next(iter(strips.values())).designs]
@@ -99,9 +98,6 @@ def refinement_markdown(strips: dict, tubes: dict) -> str:
         r = strips[s]
         cells = [str(s)] + [f"{r.anisotropy[i]:.4f}, {r.normal_up_N[i]:.3f}" for i in range(len(names))]
         for n in tnames:
-            if s not in tubes:
-                cells.append("—")
-                continue
             t = tube_numbers(tubes[s][n])
             cells.append(f"{t['anisotropy']:.4f}, {float(np.mean(tubes[s][n].normal_N)):.3f}")
         lines.append("| " + " | ".join(cells) + " |")

@@ -382,11 +382,12 @@ def reach_refinement(setup: StripSetup):
 CUT_TOL: float = 1e-9
 
 
-def reach_misses(cs, strip: Strip, runs, contact) -> int:
+def reach_misses(cs, strip: Strip, runs) -> int:
     """Where the foam pressed the skin outside the parts that carry contact points, at the end of each
     slide of ``runs``: the nodes below the refinement's level that are inside the foam, plus the contact
     points on the level's cuts that are in contact (on the flat foam the gap is linear over a facet, so
     a part below the level presses only if one of its vertices does); 0 without a refinement."""
+    contact = cs.contact
     corner = contact.corner
     if corner is None or cs.W is None:
         return 0
@@ -402,8 +403,8 @@ def reach_misses(cs, strip: Strip, runs, contact) -> int:
     return out
 
 
-def _check_reach(cs, strip: Strip, runs, contact) -> None:
-    n = reach_misses(cs, strip, runs, contact)
+def _check_reach(cs, strip: Strip, runs) -> None:
+    n = reach_misses(cs, strip, runs)
     if n:
         log.warning("strip drag: the foam pressed the skin at %d points below the refined tips (more than "
                     "REACH_FACTOR = %g indentations below the top), where it has no contact points", n, REACH_FACTOR)
@@ -475,7 +476,7 @@ def _batch(cells: Sequence[OpenedCell], setup: StripSetup, *, careful: bool = Fa
             steady[b] &= bool(np.all(np.isin(touching, h.sliding[last])))
             steady[b] &= _settled(R[rec][:, rx].sum(axis=1), travel, window_mm)
             touch[d, b] = owner_shares(owner[mine], fn[mine])
-    _check_reach(cs, strip, runs, contact)
+    _check_reach(cs, strip, runs)
     dropped = np.zeros(len(cells), bool)
     for h in runs:
         dropped[h.dropped_blocks] = True
