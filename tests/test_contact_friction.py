@@ -445,3 +445,21 @@ def test_retry_mode_runs_a_failed_increment_again_with_damped_steps(monkeypatch)
     monkeypatch.setattr(driver, "_static_increment", real)
     with pytest.raises(KiriskinError, match="damping"):
         run_steps(m, bcs, steps, contact=plane_contact(0.3), stepping=CONTACT.with_(damping="sometimes"))
+
+
+def test_a_move_of_a_tie_reference_is_refused():
+    """A Step.move sets its dof alone: moving a RigidTie's reference would leave the tied nodes where they
+    are (the run would report an undeformed body), so it is refused, naming the node and a follower; the
+    same model with the reference held and a free node moved runs."""
+    from kiriskin.sim.bc import RigidTie
+
+    nodes = np.array([[0, 0, 0.0], [10, 0, 0], [20, 0, 0], [20, 1, 0]])
+    m = Model(nodes=nodes, bars=[[0, 1], [1, 2], [1, 3]], bar_area=1.0, bar_modulus=1.0,
+              hinges=np.zeros((0, 4), int), hinge_k=[], hinge_rest=[], hinge_length=[], hinge_law=[])
+    bcs = (Support(np.array([0])), RigidTie(np.array([3]), 2), Support(np.array([1, 2]), "yz"))
+    with pytest.raises(KiriskinError, match=r"Step.move.*node 2 axis x, followed by node 3 axis x"):
+        run_steps(m, bcs, [Step(increments=1), Step(move=[(2, "x", 0.5)], increments=2)])
+    bcs_free = (Support(np.array([0])), Support(np.array([1, 2, 3]), "yz"))
+    h = run_steps(m, bcs_free, [Step(increments=1), Step(move=[(2, "x", 0.5)], increments=2)])
+    assert h.completed
+    assert np.asarray(h.z)[-1][6] == pytest.approx(0.5)

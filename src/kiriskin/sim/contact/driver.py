@@ -274,6 +274,27 @@ class _Eval:
         return None if self.tangent is None else self.tangent()[2]
 
 
+def _refuse_moved_references(n_nodes: int, bcs, moved: np.ndarray) -> None:
+    """An error if a dof that a step moves is the reference of others (a :class:`~kiriskin.sim.bc.RigidTie`'s
+    ``ref``, a periodic master): a move sets that dof alone and would leave its followers behind. ``bcs``
+    are the conditions without the moved dofs' supports."""
+    from kiriskin.sim.bc import dof_map
+
+    T = dof_map(n_nodes, bcs).T.tocsr()
+    own = T[moved]
+    single = np.diff(own.indptr) == 1
+    col = np.full(len(moved), -1, np.int64)
+    col[single] = own.indices[own.indptr[:-1][single]]
+    users = np.diff(T.tocsc().indptr)
+    bad = np.flatnonzero((col >= 0) & (users[np.maximum(col, 0)] > 1))
+    if len(bad):
+        d = int(moved[bad[0]])
+        follower = int(np.setdiff1d(T.tocsc()[:, col[bad[0]]].indices, [d])[0])
+        raise bad_value("Step.move", "dofs no other dof follows (a move sets its dof alone: a tie's reference "
+                        "or a periodic master moved would leave its followers behind)",
+                        f"node {d // 3} axis {'xyz'[d % 3]}, followed by node {follower // 3} axis {'xyz'[follower % 3]}")
+
+
 class _System:
     """The problem with its moved dofs, the contact and the pieces of the evaluation."""
 
@@ -297,6 +318,7 @@ class _System:
                 kept.append(b)
         if moved:
             mv = np.array(moved)
+            _refuse_moved_references(model.n_nodes, kept, mv)
             for ax in range(3):
                 sel = mv[mv % 3 == ax] // 3
                 if len(sel):
