@@ -447,19 +447,32 @@ def test_retry_mode_runs_a_failed_increment_again_with_damped_steps(monkeypatch)
         run_steps(m, bcs, steps, contact=plane_contact(0.3), stepping=CONTACT.with_(damping="sometimes"))
 
 
-def test_a_move_of_a_tie_reference_is_refused():
-    """A Step.move sets its dof alone: moving a RigidTie's reference would leave the tied nodes where they
-    are (the run would report an undeformed body), so it is refused, naming the node and a follower; the
-    same model with the reference held and a free node moved runs."""
-    from kiriskin.sim.bc import RigidTie
+def test_a_moved_tie_reference_carries_its_followers():
+    """A Step.move of a RigidTie's reference moves the tied node with it (before, the move set the
+    reference's dof alone and left the tied node behind); the reported reaction at the reference plus
+    the tied node's balances the support's; a LinearTie follower with an unknown of its own takes its
+    share of the move, and its force is reported at the moved dof."""
+    from kiriskin.sim.bc import LinearTie, RigidTie
 
     nodes = np.array([[0, 0, 0.0], [10, 0, 0], [20, 0, 0], [20, 1, 0]])
     m = Model(nodes=nodes, bars=[[0, 1], [1, 2], [1, 3]], bar_area=1.0, bar_modulus=1.0,
               hinges=np.zeros((0, 4), int), hinge_k=[], hinge_rest=[], hinge_length=[], hinge_law=[])
     bcs = (Support(np.array([0])), RigidTie(np.array([3]), 2), Support(np.array([1, 2]), "yz"))
-    with pytest.raises(KiriskinError, match=r"Step.move.*node 2 axis x, followed by node 3 axis x"):
-        run_steps(m, bcs, [Step(increments=1), Step(move=[(2, "x", 0.5)], increments=2)])
-    bcs_free = (Support(np.array([0])), Support(np.array([1, 2, 3]), "yz"))
-    h = run_steps(m, bcs_free, [Step(increments=1), Step(move=[(2, "x", 0.5)], increments=2)])
+    h = run_steps(m, bcs, [Step(increments=1), Step(move=[(2, "x", 0.5)], increments=2)])
     assert h.completed
-    assert np.asarray(h.z)[-1][6] == pytest.approx(0.5)
+    z = np.asarray(h.z)[-1].reshape(-1, 3)
+    assert z[2, 0] == pytest.approx(0.5) and z[3, 0] == pytest.approx(0.5) and abs(z[3, 1]) < 1e-12
+    assert 0 < z[1, 0] < 0.5
+    rd = h.reaction_dofs
+    rx = np.asarray(h.reactions)[-1]
+    pull = rx[(rd[:, 1] == 0) & np.isin(rd[:, 0], [2, 3])].sum()
+    assert pull > 0 and pull == pytest.approx(-rx[(rd[:, 0] == 0) & (rd[:, 1] == 0)].sum(), rel=1e-9)
+    # node 3 halfway between nodes 1 and 2 along x (node 1 free): moving node 2 moves node 3 by half as
+    # much at once, and half of node 3's bar force is reported at node 2 (the other half is node 1's)
+    bcs2 = (Support(np.array([0])), LinearTie(3, ((1, 0.5), (2, 0.5)), "x"), Support(np.array([1, 2, 3]), "yz"))
+    h2 = run_steps(m, bcs2, [Step(increments=1), Step(move=[(2, "x", 0.5)], increments=2)])
+    z2 = np.asarray(h2.z)[-1].reshape(-1, 3)
+    assert z2[3, 0] == pytest.approx(0.5 * (z2[1, 0] + z2[2, 0]), abs=1e-12) and 0 < z2[1, 0] < 0.5
+    rd2, r2 = h2.reaction_dofs, np.asarray(h2.reactions)[-1]
+    at2 = r2[(rd2[:, 0] == 2) & (rd2[:, 1] == 0)].sum()
+    assert at2 == pytest.approx(-r2[(rd2[:, 0] == 0) & (rd2[:, 1] == 0)].sum(), rel=1e-9)

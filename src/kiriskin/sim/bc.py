@@ -10,6 +10,8 @@ and the load pattern ``F`` (external force per unit ``λ``, in ``z`` space).
 * :class:`NodalLoad` — force ``λ · value`` (load control).
 * :class:`RigidTie` — nodes follow a reference node's translation (a rigid cap whose
   rotation is locked, as a gripped end cap is).
+* :class:`LinearTie` — a node's dofs are a linear combination of other nodes' (``u = Σ c u_ref``: the
+  caps of an actuator, ``u_mean ∓ u_stroke / 2``).
 * :class:`Periodic` — node pairs on opposite boundaries of a cell:
   ``u_slave = u_master + H · (shift · lattice)``, ``H = [[εx, γ], [γ, εy]]`` in plane,
   equal out-of-plane displacement; the macro strains are extra unknowns (γ only with
@@ -73,6 +75,15 @@ class NodalLoad:
 class RigidTie:
     nodes: np.ndarray
     ref: int
+
+
+@dataclass(frozen=True)
+class LinearTie:
+    """``u[node, d] = Σ c · u[ref, d]`` over ``terms = ((ref, c), ...)`` for each axis ``d`` of ``dofs``."""
+
+    node: int
+    terms: tuple
+    dofs: str = "x"
 
 
 @dataclass(frozen=True)
@@ -187,6 +198,14 @@ def dof_map(n_nodes: int, bcs: Sequence[object]) -> ConstraintMap:
                     continue
                 for d in range(3):
                     add_slave(3 * int(n) + d, [(3 * int(b.ref) + d, 1.0)], "RigidTie")
+        elif isinstance(b, LinearTie):
+            refs = np.array([int(r) for r, _ in b.terms], np.int64)
+            check_nodes("LinearTie nodes", np.append(refs, b.node))
+            if int(b.node) in refs.tolist() or len(set(refs.tolist())) < len(refs) or not len(refs):
+                raise bad_value("LinearTie", "a node and one or more other, different reference nodes",
+                                (int(b.node), tuple(refs.tolist())))
+            for d in _dofs(b.dofs):
+                add_slave(3 * int(b.node) + d, [(3 * int(r) + d, float(c)) for r, c in b.terms], "LinearTie")
         elif isinstance(b, Periodic):
             ms, ss = _nodes(b.masters), _nodes(b.slaves)
             check_nodes("Periodic.masters", ms)

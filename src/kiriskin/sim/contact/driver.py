@@ -274,25 +274,21 @@ class _Eval:
         return None if self.tangent is None else self.tangent()[2]
 
 
-def _refuse_moved_references(n_nodes: int, bcs, moved: np.ndarray) -> None:
-    """An error if a dof that a step moves is the reference of others (a :class:`~kiriskin.sim.bc.RigidTie`'s
-    ``ref``, a periodic master): a move sets that dof alone and would leave its followers behind. ``bcs``
-    are the conditions without the moved dofs' supports."""
+def _move_followers(n_nodes: int, bcs, moved: np.ndarray) -> sp.csc_matrix:
+    """``S`` (n_z, len(moved)): how every dof follows the moved dofs — a step's move ``Δ`` (at the moved
+    dofs) is ``S Δ`` in all dofs, so that the nodes tied to a moved reference (a
+    :class:`~kiriskin.sim.bc.RigidTie`'s ``ref``, a periodic master, a :class:`~kiriskin.sim.bc.LinearTie`
+    term) move with it. ``bcs`` are the conditions without the moved dofs' supports, in which the moved
+    dofs are unknowns: ``S``'s column of a moved dof is its column of that map's ``T``."""
     from kiriskin.sim.bc import dof_map
 
     T = dof_map(n_nodes, bcs).T.tocsr()
     own = T[moved]
-    single = np.diff(own.indptr) == 1
-    col = np.full(len(moved), -1, np.int64)
-    col[single] = own.indices[own.indptr[:-1][single]]
-    users = np.diff(T.tocsc().indptr)
-    bad = np.flatnonzero((col >= 0) & (users[np.maximum(col, 0)] > 1))
-    if len(bad):
-        d = int(moved[bad[0]])
-        follower = int(np.setdiff1d(T.tocsc()[:, col[bad[0]]].indices, [d])[0])
-        raise bad_value("Step.move", "dofs no other dof follows (a move sets its dof alone: a tie's reference "
-                        "or a periodic master moved would leave its followers behind)",
-                        f"node {d // 3} axis {'xyz'[d % 3]}, followed by node {follower // 3} axis {'xyz'[follower % 3]}")
+    if np.any(np.diff(own.indptr) != 1) or np.any(own.data != 1.0):
+        d = int(moved[np.flatnonzero((np.diff(own.indptr) != 1))[0]]) if np.any(np.diff(own.indptr) != 1) else int(moved[0])
+        raise bad_value("Step.move", "dofs that are not tied to others (a tied dof follows its reference)",
+                        f"node {d // 3} axis {'xyz'[d % 3]}")
+    return sp.csc_matrix(T.tocsc()[:, own.indices])
 
 
 class _System:
@@ -318,7 +314,7 @@ class _System:
                 kept.append(b)
         if moved:
             mv = np.array(moved)
-            _refuse_moved_references(model.n_nodes, kept, mv)
+            follow = _move_followers(model.n_nodes, kept, mv)
             for ax in range(3):
                 sel = mv[mv % 3 == ax] // 3
                 if len(sel):
@@ -334,6 +330,13 @@ class _System:
         self.moved = np.array(moved, dtype=np.int64)
         constrained = np.flatnonzero(np.diff(self.Tu.indptr) == 0)
         self.constrained = constrained
+        # a move's followers: S (all dofs x moved dofs), and the part of it on dofs with unknowns of their
+        # own, whose share of a moved reference's reaction is not reported at a constrained dof
+        self.follow = follow if moved else None
+        if moved:
+            open_rows = np.r_[np.diff(self.Tu.indptr) > 0, np.zeros(d.n_z - nu, bool)]
+            self.follow_open = sp.csr_matrix(sp.diags(open_rows.astype(float)) @ follow)
+            self.moved_at = np.searchsorted(constrained, self.moved)
         z0 = np.zeros(nu) if z0 is None else np.asarray(z0, float).reshape(-1)
         if z0.shape != (nu,):
             raise bad_value("z0", f"a displacement vector of length 3 n_nodes = {nu}", z0.shape)
@@ -505,7 +508,14 @@ class _System:
     def reactions(self, ev: _Eval, lam: float) -> np.ndarray:
         """``f - λF - f_c`` at the constrained dofs: the force the supports and drivers exert on the body."""
         r = ev.f_int - lam * self.F - ev.f_c
-        return r[self.constrained]
+        out = r[self.constrained]
+        if self.follow is not None:  # a moved reference carries the forces of its open followers
+            out[self.moved_at] += self.follow_open.T @ r
+        return out
+
+    def spread(self, dz: np.ndarray) -> np.ndarray:
+        """A step's move ``dz`` (at the moved dofs) carried to the dofs that follow them."""
+        return dz if self.follow is None else self.follow @ dz[self.moved]
 
 
 class _ContactScatter:
@@ -952,6 +962,7 @@ def _advance(sy, hist: ContactHistory, cur: _Cursor, steps, first: int, t_step0:
         dz = np.zeros(len(sy.zp0))
         for n, a, dlt in s.move:
             dz[3 * n + a] += dlt / s.increments
+        dz = sy.spread(dz)
         doff = np.asarray(s.surface_move, float) / s.increments
         dlam = (1.0 / s.increments) if si == 0 else 0.0
         duration = s.duration if s.duration is not None else 1.0
