@@ -238,21 +238,21 @@ def crawl_body(length_mm: float, strain_at: Callable, friction_at: Callable, *, 
     strain = np.empty((n_states, sections))
     x[0] = nodes + np.concatenate([[0.0], np.cumsum(eps[0] * dX)])
     strain[0] = eps[0]
-    a_ext = np.empty((cycles, increments))
-    a_con = np.empty((cycles, increments))
+    # the moves of one cycle's increments (rate-independent: every cycle makes the same ones, from
+    # wherever the last one ended): extension with u rising, then contraction through the same strains
+    du_ext = np.array([D_ext[i] + anchor_shift(D_ext[i], dX, f_fwd[i], f_bwd[i]) for i in range(increments)])
+    du_con = np.array([-D_ext[i] + anchor_shift(-D_ext[i], dX, f_fwd[i], f_bwd[i])
+                       for i in reversed(range(increments))])
+    a_one_ext = np.array([float(np.dot(dX, section_fractions(du)[1])) / length_mm for du in du_ext])
+    a_one_con = np.array([float(np.dot(dX, section_fractions(du)[0])) / length_mm for du in du_con])
+    a_ext = np.tile(a_one_ext, (cycles, 1))
+    a_con = np.tile(a_one_con, (cycles, 1))
+    moves = np.concatenate([du_ext, du_con])
+    strains = np.concatenate([eps[1:], eps[-2::-1]])
     k = 0
     for c in range(cycles):
-        for i in range(increments):  # extension, u rising
-            D = D_ext[i]
-            du = D + anchor_shift(D, dX, f_fwd[i], f_bwd[i])
-            a_ext[c, i] = float(np.dot(dX, section_fractions(du)[1])) / length_mm
-            x[k + 1], strain[k + 1] = x[k] + du, eps[i + 1]
-            k += 1
-        for i in reversed(range(increments)):  # contraction: the same strains back
-            D = -D_ext[i]
-            du = D + anchor_shift(D, dX, f_fwd[i], f_bwd[i])
-            a_con[c, increments - 1 - i] = float(np.dot(dX, section_fractions(du)[0])) / length_mm
-            x[k + 1], strain[k + 1] = x[k] + du, eps[i]
+        for du, e in zip(moves, strains):
+            x[k + 1], strain[k + 1] = x[k] + du, e
             k += 1
     stroke = float(np.dot(eps[-1] - eps[0], dX))
     if not stroke > 0:
