@@ -284,9 +284,10 @@ def _move_followers(n_nodes: int, bcs, moved: np.ndarray) -> sp.csc_matrix:
 
     T = dof_map(n_nodes, bcs).T.tocsr()
     own = T[moved]
-    if np.any(np.diff(own.indptr) != 1) or np.any(own.data != 1.0):
-        d = int(moved[np.flatnonzero((np.diff(own.indptr) != 1))[0]]) if np.any(np.diff(own.indptr) != 1) else int(moved[0])
-        raise bad_value("Step.move", "dofs that are not tied to others (a tied dof follows its reference)",
+    count = np.diff(own.indptr)
+    if np.any(count != 1):  # a dof tied to several others (a tie with more than one term)
+        d = int(moved[np.flatnonzero(count != 1)[0]])
+        raise bad_value("Step.move", "dofs that are not tied to others (a tied dof follows its references)",
                         f"node {d // 3} axis {'xyz'[d % 3]}")
     return sp.csc_matrix(T.tocsc()[:, own.indices])
 
@@ -506,7 +507,8 @@ class _System:
         return out
 
     def reactions(self, ev: _Eval, lam: float) -> np.ndarray:
-        """``f - λF - f_c`` at the constrained dofs: the force the supports and drivers exert on the body."""
+        """``f - λF - f_c`` at the constrained dofs: the force the supports and drivers exert on the body (at a
+        moved dof, with the forces of the dofs that follow it and have unknowns of their own)."""
         r = ev.f_int - lam * self.F - ev.f_c
         out = r[self.constrained]
         if self.follow is not None:  # a moved reference carries the forces of its open followers
