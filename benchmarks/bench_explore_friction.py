@@ -3,8 +3,8 @@
 Times :func:`kiriskin.explore.motion.friction` (foam: the periodic strip; sand: the buried tube)
 and :func:`kiriskin.explore.motion.crawl` (foam with the load basis; sand) for AP with λ2 nudged
 each call (a new design: no cache can answer, "cold"), then the same queries again ("cached":
-the LRU caches answer), then a crawl with a new stroke on a design whose friction table is cached
-(the table's own cache), an ensemble of :data:`ENSEMBLE` samples, and HTTP round trips of the
+the LRU caches answer), then a crawl with a new stroke (on foam the friction table is cached, the
+crawl alone; in sand the table reaches the stroke's opening, so a new stroke is a new table), an ensemble of :data:`ENSEMBLE` samples, and HTTP round trips of the
 cold endpoints. :func:`kiriskin.explore.api.state` of the same designs in the same run gives the
 ratio against the page's main update. Median and 95th percentile of ``REPEAT`` calls; the issue's
 budget is < 200 ms per update.
@@ -60,10 +60,12 @@ def main() -> None:
         worst = max(worst, cold)
         print(f"{label:20s} AP  cold median {cold:7.2f} ms  p95 {cold95:7.2f} ms  ({cold / state_med:5.1f} x state)   "
               f"cached median {hot:6.3f} ms  p95 {hot95:6.3f} ms")
-        if fn is motion.crawl:  # the table cached, a new stroke: the crawl alone
+        if fn is motion.crawl:  # a new stroke: on foam the table is cached, the crawl alone; in sand the
+            # table reaches the stroke's largest opening, so a new stroke is a new table
             new = [dict(q, stroke="12") for q in qs]
             med, p95 = timed(fn, new)
-            print(f"{label + ' new stroke':20s} AP  median {med:7.2f} ms  p95 {p95:7.2f} ms  (table cached)")
+            how = "a new table: it reaches the stroke's opening" if extra.get("medium") == "sand" else "table cached"
+            print(f"{label + ' new stroke':20s} AP  median {med:7.2f} ms  p95 {p95:7.2f} ms  ({how})")
     qs = [dict(q, ensemble=str(ENSEMBLE)) for q in moved(ap, 2, offset=900)]
     med, _ = timed(motion.friction, qs)
     print(f"friction foam, ensemble {ENSEMBLE}: median {med:7.1f} ms (a strip solve per sample, more for one that "
