@@ -532,8 +532,6 @@ def tip_refinement(setup: DragSetup, surface, gap: float, x_open: np.ndarray, mo
 
 def _shifted(contact, start: np.ndarray):
     """The same contact with its surface moved out by ``start`` (the foam's starting place)."""
-    from dataclasses import replace as _replace
-
     from kiriskin.sim.contact import Plane, RoughPlane
 
     s = contact.surface
@@ -542,4 +540,4 @@ def _shifted(contact, start: np.ndarray):
         moved = RoughPlane(plane=Plane(point=tuple(np.asarray(p.point) + start), normal=p.normal), profile=s.profile)
     else:
         moved = Plane(point=tuple(np.asarray(s.point) + start), normal=s.normal)
-    return _replace(contact, surface=moved)
+    return replace(contact, surface=moved)
