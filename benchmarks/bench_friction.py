@@ -2,7 +2,8 @@
 
 * **Baseline — the full tube**: the paper's drag test of the 5 × 4 tube with panels
   (:func:`kiriskin.friction.tube.predict_tube`, default setup: opened to 20 mm, foam at the
-  caps' half-diameter + 0.5 mm, random roughness, 30 mm up and back down at 2 increments/mm),
+  caps' half-diameter + 0.5 mm, random roughness, 30 mm up and back down at the default increments,
+  ``DragSetup().per_mm``),
   split into the opening and the up-and-down cycle (target: the cycle < 5 min on the 2-core box).
 * **The periodic-strip predictor** (:func:`kiriskin.friction.strip.predict_strip`): designs per
   second over a batch of random admissible designs of study (d)'s family (target ≥ 20 designs/s),

@@ -203,6 +203,18 @@ def test_a_bad_corner_refinement_is_refused_naming_it(kw, key):
         Contact(surface=Plane(), corner="tips")
 
 
+@pytest.mark.parametrize("s", [0, 2.0, 2.5, "4", True, None])
+def test_facet_points_refuse_what_contact_refuses(s):
+    """facet_points checks its subdivisions as Contact does (one rule): an integer in [1, MAX_SUBDIVISIONS],
+    not a float that equals one, nor a string (which used to raise a bare ValueError)."""
+    from kiriskin.errors import DesignError
+
+    with pytest.raises(DesignError, match="subdivisions"):
+        facet_points(_sheet(), s)
+    with pytest.raises(DesignError, match="subdivisions"):
+        Contact(surface=Plane(), subdivisions=s)
+
+
 def test_only_the_refined_parts_are_a_subset_of_the_refined_lattice():
     """``only=True`` keeps the corner pieces' points (the same points, the same areas) and drops the rest;
     a level no facet reaches is refused, naming it."""

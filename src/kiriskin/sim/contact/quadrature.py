@@ -243,10 +243,8 @@ def facet_points(model, subdivisions: int, corner: CornerRefinement | None = Non
     >>> round(float(fc.area.sum()), 12) == round(float(facet_points(m2, 2).area.sum()), 12)
     True
     """
-    s = subdivisions
-    if isinstance(s, bool) or int(s) != s or not 1 <= s <= MAX_SUBDIVISIONS:
-        raise bad_value("subdivisions", f"an integer in [1, {MAX_SUBDIVISIONS}]", s)
-    s = int(s)
+    check_subdivisions("subdivisions", subdivisions)
+    s = int(subdivisions)
     if corner is not None and not isinstance(corner, CornerRefinement):
         raise bad_value("corner", "a CornerRefinement or None", corner)
     if not model.panels:
