@@ -4,9 +4,10 @@ Times :func:`kiriskin.explore.motion.friction` (foam: the periodic strip; sand: 
 and :func:`kiriskin.explore.motion.crawl` (foam with the load basis; sand) for AP with λ2 nudged
 each call (a new design: no cache can answer, "cold"), then the same queries again ("cached":
 the LRU caches answer), then a crawl with a new stroke (on foam the friction table is cached, the
-crawl alone; in sand the table reaches the stroke's opening, so a new stroke is a new table), an ensemble of :data:`ENSEMBLE` samples, and HTTP round trips of the
-cold endpoints. :func:`kiriskin.explore.api.state` of the same designs in the same run gives the
-ratio against the page's main update. Median and 95th percentile of ``REPEAT`` calls; the issue's
+crawl alone; in sand the table reaches the stroke's opening, so a new stroke is a new table), an
+ensemble of :data:`ENSEMBLE` samples, and HTTP round trips of the cold endpoints.
+:func:`kiriskin.explore.api.state` of the same designs in the same run gives the ratio against the
+page's main update. Median and 95th percentile of ``REPEAT`` calls; the issue's
 budget is < 200 ms per update.
 Run: ``.venv/bin/python benchmarks/bench_explore_friction.py``.
 """
