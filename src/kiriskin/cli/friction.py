@@ -5,7 +5,7 @@
     kiriskin friction AN [--open 20] [--gap MM] [--facing corner|face] [--stroke 30] [--cycles 1]
                          [--first up|down] [--no-kinetic-persists] [--rod-stiffness N_PER_MM] [--check-mirror]
                          [--mu 0.4] [--mu-kinetic 0.3] [--foam-modulus 0.25] [--foam-thickness 6]
-                         [--foam linear|crushable|CURVE.csv] [--foam-plateau 0.03]
+                         [--foam linear|crushable|CURVE.csv] [--foam-plateau 0.03] [--foam-shear G]
                          [--roughness 0.15] [--correlation 1.0] [--seed 0] [--increments-per-mm 8]
                          [--subdivisions S]
                          [--csv DIR] [--png F] [--json]
@@ -74,6 +74,9 @@ def register(sub) -> None:
                    help="the foam's law — linear (Winkler, the default), crushable (elastic rise, plateau, "
                         "densification that never reaches the thickness) or a CSV stress-strain curve (strain, "
                         "stress in MPa; its own initial slope replaces --foam-modulus)")
+    p.add_argument("--foam-shear", type=float, default=None, metavar="G",
+                   help="tube, --foam linear: the foam's shear modulus, MPa: a Pasternak layer whose shear spreads "
+                        "a tip's pressure to its neighbours (default: none, the Winkler layer of independent springs)")
     p.add_argument("--foam-plateau", type=float, default=None,
                    help=f"--foam crushable: the foam's plateau (collapse) stress, MPa (default "
                         f"{P.FOAM_PLATEAU:g})")
@@ -155,7 +158,8 @@ TUBE_ONLY = (("--gap", "gap_mm"), ("--facing", "facing"), ("--stroke", "stroke_m
              ("--first", "first"), ("--kinetic-persists", "kinetic_persists"), ("--rod-stiffness", "rod_stiffness"),
              ("--check-mirror", "check_mirror"),
              ("--roughness", "roughness_rms"), ("--correlation", "roughness_correlation"), ("--seed", "seed"),
-             ("--increments-per-mm", "increments_per_mm"), ("--csv", "csv"), ("--png", "png"))
+             ("--increments-per-mm", "increments_per_mm"), ("--csv", "csv"), ("--png", "png"),
+             ("--foam-shear", "foam_shear"))
 #: Options of the strip only.
 STRIP_ONLY = (("--indentation", "indentation"),)
 #: Tube options that the strip's ensemble takes for its own (the ensemble's seed, CSV and figure).
@@ -200,6 +204,9 @@ def _refuse_ineffective(args) -> None:
     if args.check_mirror and (args.roughness_rms is None or args.roughness_rms > 0):
         raise DesignError("--check-mirror needs a flat foam (--roughness 0): on a rough foam the mirrored drag would "
                           "need the foam reflected too, so the two drags are not mirror images")
+    if args.foam_shear is not None and args.foam not in (None, "linear"):
+        raise DesignError(f"--foam-shear applies to --foam linear only, not to --foam {args.foam} (the shear layer is "
+                          "built on the linear foam): drop one of them")
     if args.foam_plateau is not None and args.foam != "crushable":
         foam = "linear" if args.foam is None else args.foam
         raise DesignError(f"--foam-plateau applies to --foam crushable only, not to --foam {foam} (a linear foam has "
@@ -219,7 +226,7 @@ def run(args) -> int:
     given = {k: getattr(args, k) for k in ("open_mm", "mu", "mu_kinetic", "foam_modulus", "foam_thickness", "gap_mm",
                                            "facing", "stroke_mm", "cycles", "first", "kinetic_persists",
                                            "roughness_rms", "roughness_correlation", "seed", "increments_per_mm",
-                                           "foam", "foam_plateau", "rod_stiffness", "subdivisions")}
+                                           "foam", "foam_plateau", "foam_shear", "rod_stiffness", "subdivisions")}
     if args.ensemble is not None:
         given.pop("seed")  # the ensemble's
     if not args.strip and args.tip_subdivisions is not None:  # the strip's tips are StripSetup's

@@ -161,7 +161,9 @@ class DragSetup:
     ``foam_modulus``/``foam_thickness`` the foam layer, ``foam`` its law (``"linear"``, ``"crushable"``
     or the path of a CSV stress–strain curve, whose own slope at 0 then replaces ``foam_modulus``) and
     ``foam_plateau``/``foam_densification`` the crushable law's plateau stress (MPa) and densification
-    strain; ``roughness_rms``/``roughness_correlation``
+    strain; ``foam_shear`` the linear foam's shear modulus (MPa; ``None``: none, the Winkler layer of
+    independent springs; a value: the :class:`~kiriskin.sim.contact.Pasternak` layer, whose shear couples
+    the contact points; the tube's drag only); ``roughness_rms``/``roughness_correlation``
     the random foam profile (``roughness_rms=0``: a flat foam); ``seed`` its realisation;
     ``increments_per_mm`` the quasi-static step density of the drag (``None``:
     :func:`default_increments_per_mm`); ``kinetic_persists`` the friction law of the drag's increments
@@ -187,6 +189,7 @@ class DragSetup:
     foam: str = "linear"
     foam_plateau: float = FOAM_PLATEAU
     foam_densification: float = FOAM_DENSIFICATION_STRAIN
+    foam_shear: float | None = None
     roughness_rms: float = ROUGHNESS_RMS
     roughness_correlation: float = ROUGHNESS_CORRELATION
     seed: int = 0
@@ -223,6 +226,11 @@ class DragSetup:
         if not isinstance(self.foam, str) or not (self.foam in FOAM_LAWS or Path(self.foam).is_file()):
             raise bad_value("foam", "'linear', 'crushable' or the path of a CSV stress-strain curve (strain, "
                             "stress in MPa)", self.foam)
+        if self.foam_shear is not None:
+            _positive("foam_shear", self.foam_shear)
+            if self.foam != "linear":
+                raise bad_value("foam_shear", f"None with foam {self.foam!r} (the shear layer is built on the linear "
+                                "foam only)", self.foam_shear)
         if self.foam not in FOAM_LAWS:
             self.foundation()  # the curve is read now: its errors before any run
         _positive("roughness_rms", self.roughness_rms, allow_zero=True)
@@ -281,9 +289,14 @@ class DragSetup:
         Winkler(thickness=6.0, modulus=0.25)
         >>> DragSetup(foam="crushable").foundation().plateau
         0.03
+        >>> DragSetup(foam_shear=0.1).foundation().describe()
+        'Pasternak E 0.25 MPa, G 0.1 MPa, t 6 mm (spread 2.19 mm)'
         """
         from kiriskin.sim.contact.foundation import CrushableFoam, TabulatedFoam, Winkler
+        from kiriskin.sim.contact.pasternak import Pasternak
 
+        if self.foam == "linear" and self.foam_shear is not None:
+            return Pasternak(thickness=self.foam_thickness, modulus=self.foam_modulus, shear_modulus=self.foam_shear)
         if self.foam == "linear":
             return Winkler(thickness=self.foam_thickness, modulus=self.foam_modulus)
         if self.foam == "crushable":

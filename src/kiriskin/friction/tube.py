@@ -295,12 +295,24 @@ def foam_normal(cs, model, z, offset, surface, pressed=None) -> np.ndarray:
     (0 where a point is clear of it). ``pressed``: the points that may press (e.g. those with a recorded
     contact force), the others taken as clear of the foam without evaluating the surface."""
     x = cs.points(model.nodes + np.asarray(z[: 3 * model.n_nodes]).reshape(-1, 3))
-    if pressed is None:
-        return cs.contact.foundation.force(cs.area, -surface.gap(x, offset, derivatives=False)[0])
+    rows = np.arange(cs.n) if pressed is None else np.asarray(pressed)
     out = np.zeros(cs.n)
-    out[pressed] = cs.contact.foundation.force(cs.area[pressed], -surface.gap(x[pressed], offset,
-                                                                              derivatives=False)[0])
+    out[rows] = _foam_forces(cs, x[rows], rows, offset, surface)
     return out
+
+
+def _foam_forces(cs, x: np.ndarray, rows: np.ndarray, offset, surface) -> np.ndarray:
+    """The foam's normal forces (N) at contact points ``rows`` of ``cs`` at positions ``x``: the per-point law,
+    or a coupled foam's solve over those points (all the pressed points: the others do not touch)."""
+    found = cs.contact.foundation
+    delta = -surface.gap(x, offset, derivatives=False)[0]
+    if not found.coupled:
+        return found.force(cs.area[rows], delta)
+    from kiriskin.sim.contact import Plane
+    from kiriskin.sim.contact.pasternak import in_plane
+
+    normal = surface.normal if isinstance(surface, Plane) else surface.plane.normal
+    return found.forces(in_plane(x, normal), cs.area[rows], delta)
 
 
 def pressed_points(h, i: int) -> np.ndarray:
@@ -502,8 +514,13 @@ def energy_ledger(h, rows: np.ndarray, model, contact) -> EnergyLedger:
         fc = np.asarray(h.node_force[i], float)
         on = pressed_points(h, i)  # the others hold no energy
         x = model.nodes + np.asarray(h.z[i][: 3 * n]).reshape(n, 3)
-        g, G, _ = contact.surface.gap(cs.points(x)[on], h.surface_offset[i], hessian=False)
-        foam_e[k] = float(np.sum(contact.foundation.energy(cs.area[on], -g)))
+        xp = cs.points(x)[on]
+        g, G, _ = contact.surface.gap(xp, h.surface_offset[i], hessian=False)
+        if contact.foundation.coupled:  # ½ P·δ of the coupled solve over the pressed points
+            foam_e[k] = 0.5 * float(np.dot(_foam_forces(cs, xp, on, h.surface_offset[i], contact.surface),
+                                           np.maximum(-g, 0.0)))
+        else:
+            foam_e[k] = float(np.sum(contact.foundation.energy(cs.area[on], -g)))
         nu = G / np.linalg.norm(G, axis=1, keepdims=True)
         t = fc[on] - np.sum(fc[on] * nu, axis=1, keepdims=True) * nu
         foam_e[k] += float(np.sum(np.sum(t * t, axis=1) / (2.0 * cs.kt[on])))

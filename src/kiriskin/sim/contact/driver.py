@@ -421,13 +421,18 @@ class _System:
             # |du| at a point is at most its reach times its block's largest move, so where even that
             # keeps the gap above the floor the test below fails (rounding included): only the other
             # points are interpolated and tested
-            near = np.flatnonzero(~c.active & (c.gap - m * (self.point_reach * move[pb]) < floor))
+            # a coupled foam's dip lowers the surface a point lands on: its clearance, not its gap, and the
+            # dip taken as it is (a point in a dip below the undeformed surface would otherwise be held there)
+            gap = c.gap if c.clearance is None else c.clearance
+            near = np.flatnonzero(~c.active & (gap - m * (self.point_reach * move[pb]) < floor))
             dup = cs.points_at(du.reshape(-1, 3), near)
-            hit = c.gap[near] - m[near] * vec3.norm(dup) < floor
+            hit = gap[near] - m[near] * vec3.norm(dup) < floor
             out = near[hit]
             if len(out):
                 x = cs.points_at(self.model.nodes + ev.z[: self.nu].reshape(-1, 3), out)
                 g, G, _ = surf.gap(x, ev.offset, hessian=False)
+                if c.clearance is not None:
+                    g = g + (c.clearance[out] - c.gap[out])
                 dg = np.sum(G * dup[hit], axis=1)
                 b = pb[out]
                 need = (g + s[b] * dg < floor) & (dg < 0)
@@ -476,7 +481,22 @@ class _System:
             K.data += np.bincount(pos, weights=w * resp.K.reshape(-1)[at], minlength=K.nnz)
         elif unsym:
             K = K + self._contact_matrix(resp)
+        if unsym and resp.coupling is not None:
+            K = K + self._coupling_matrix(resp)
         return K, kb, kh
+
+    def _coupling_matrix(self, resp) -> sp.csc_matrix:
+        """``Tᵀ K_c T`` of a coupled foam's blocks between different active points (``resp.coupling``), dense
+        on the dofs the active points touch."""
+        ia = np.flatnonzero(resp.active)
+        na = len(ia)
+        Tc = sp.csr_matrix(self.Tc[(3 * ia[:, None] + np.arange(3)).ravel()])
+        cols = np.unique(Tc.indices)
+        Ts = Tc[:, cols].toarray()
+        M = resp.coupling.transpose(0, 2, 1, 3).reshape(3 * na, 3 * na)
+        Kt = Ts.T @ (M @ Ts)
+        n = Tc.shape[1]
+        return sp.csc_matrix((Kt.ravel(), (np.repeat(cols, len(cols)), np.tile(cols, len(cols)))), shape=(n, n))
 
     def _contact_matrix(self, resp) -> sp.csc_matrix:
         """``Tᵀ K_c T`` of the active contact nodes (their 3 × 3 blocks), as a sparse product (the
@@ -503,6 +523,8 @@ class _System:
             rel = cs.points(dz_u.reshape(-1, 3))[ia] - np.asarray(doff, float)
             kv = np.zeros((cs.n, 3))
             kv[ia] = np.einsum("nij,nj->ni", ev.contact.K, rel)
+            if ev.contact.coupling is not None:  # a coupled foam's blocks between points
+                kv[ia] += np.einsum("miab,ib->ma", ev.contact.coupling, rel)
             out = out + cs.to_nodes(kv, self.model.n_nodes).ravel()
         return out
 

@@ -71,6 +71,9 @@ class Foundation:
     """
 
     linear: bool = False
+    #: True when the points' forces are coupled (:class:`~kiriskin.sim.contact.pasternak.Pasternak`): they
+    #: come from one solve over the points, not from this per-point law
+    coupled: bool = False
     thickness: float
     modulus: float
 

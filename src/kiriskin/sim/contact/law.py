@@ -236,6 +236,12 @@ class ContactSetup:
         return f is not None and not f.linear
 
     @property
+    def coupled(self) -> bool:
+        """True when the foundation couples the points' forces (a Pasternak foam)."""
+        f = self.contact.foundation
+        return f is not None and f.coupled
+
+    @property
     def n(self) -> int:
         return len(self.nodes)
 
@@ -269,6 +275,12 @@ class ContactResponse:
     trial_norm: np.ndarray  # |t*| (n,)
     K: np.ndarray | None  # (n_active, 3, 3) = -∂f/∂x
     normal: np.ndarray  # mean-plane normal of the surface
+    #: a coupled foam's (Pasternak) blocks ``-∂f_m/∂x_i`` between active points ``m ≠ i`` (n_active, n_active,
+    #: 3, 3), with a zero diagonal (those blocks are in ``K``)
+    coupling: np.ndarray | None = None
+    #: a coupled foam's heights of the points above its *depressed* surface (``Solution.clearance``): where a
+    #: point out of contact may land (its ``gap`` is to the undeformed surface, which a dip lowers)
+    clearance: np.ndarray | None = None
 
     def total_normal(self) -> float:
         """Total normal force on the surface (N, along the plane's normal; positive in compression)."""
@@ -311,7 +323,11 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     else:
         g, _, _ = surf.gap(x, off, derivatives=False)
     found = setup.contact.foundation if setup.nonlinear else None
-    if found is not None:  # a nonlinear foam: its force A σ(δ/t) at the penetration δ = -g (penalty method)
+    sol = None
+    if setup.coupled:  # a foam with shear: the forces of all points at once
+        sol = _coupled(setup, x, g, surf, tangent)
+        pn_all = sol.force
+    elif found is not None:  # a nonlinear foam: its force A σ(δ/t) at the penetration δ = -g (penalty method)
         pn_all = found.force(setup.area, -g)
     else:
         pn_all = state.lam - setup.kappa * g
@@ -322,18 +338,22 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     pres = np.zeros(n)
     tnorm = np.zeros(n)
     slip = np.zeros(n, bool)
-    K = None
+    K = coupling = None
     ia = np.flatnonzero(active)
     normal = surf.normal if isinstance(surf, Plane) else surf.plane.normal
+    clearance = None if sol is None else sol.clearance
     if len(ia) == 0:
         return ContactResponse(g, active, slip, f, fN, ft, pres, tnorm, np.zeros((0, 3, 3)) if tangent else None,
-                               normal)
+                               normal, None, clearance)
     xa = x[ia]
     _, G, H = surf.gap(xa, off)
     kt = setup.kt[ia]
     pn = pn_all[ia]
     # ∂p_n/∂(-g): the penalty, or the foam's slope A σ'(δ/t)/t at the active nodes
-    kap = setup.kappa[ia] if found is None else found.force_derivative(setup.area[ia], -g[ia])
+    if sol is not None:  # ∂p_n/∂x comes from the coupled solve, below
+        kap = np.zeros(len(ia))
+    else:
+        kap = setup.kappa[ia] if found is None else found.force_derivative(setup.area[ia], -g[ia])
     Gn = vec3.norm(G)
     nu = G / Gn[:, None]
     p = pn * Gn
@@ -363,7 +383,29 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
                                   "nij,njk->nik", I3 - d[:, :, None] * d[:, None, :], dtt))
         dt = np.where(sl[:, None, None], dts, dtt)
         K = -(dfN + dt)
-    return ContactResponse(g, active, slip, f, fN, ft, pres, tnorm, K, normal)
+        if sol is not None:  # -∂f_m/∂x_i = -a_m ⊗ ∂P_m/∂x_i, a_m = ∂f_m/∂P_m (the normal and, slipping, µk)
+            a = G + np.where(sl, c.mu_kinetic * Gn, 0.0)[:, None] * d
+            Q = sol.derivative(G)
+            B = -a[:, None, :, None] * Q[:, :, None, :]
+            own = np.arange(len(ia))
+            K = K + B[own, own]
+            B[own, own] = 0.0
+            coupling = B
+    return ContactResponse(g, active, slip, f, fN, ft, pres, tnorm, K, normal, coupling, clearance)
+
+
+def _coupled(setup: "ContactSetup", x: np.ndarray, g: np.ndarray, surf, tangent: bool):
+    """The coupled foam's solution at the points ``x`` with gaps ``g``, from the last active set (a cache)."""
+    from kiriskin.sim.contact.pasternak import in_plane, solve
+
+    normal = surf.normal if isinstance(surf, Plane) else surf.plane.normal
+    memo = setup.heights
+    guess = memo.get("coupled_active")
+    if guess is not None and guess.shape != g.shape:
+        guess = None
+    sol = solve(setup.contact.foundation, in_plane(x, normal), setup.area, -g, guess=guess, tangent=tangent)
+    memo["coupled_active"] = sol.active.copy()
+    return sol
 
 
 def commit(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, resp: ContactResponse, *,
