@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _contact_fd import fd_tangent
 from scipy.special import k0, k1
 
 from kiriskin.errors import AnalysisError, KiriskinError
@@ -291,3 +290,18 @@ def test_the_foams_energy_is_the_potential_of_its_forces_along_the_normal():
         tilt[i] = (energy(x + h * np.eye(12)[i][:, None] * t1) - energy(x - h * np.eye(12)[i][:, None] * t1)) / (2 * h)
     assert np.abs(tilt).max() > 1e-3 * np.abs(r.normal_force).max()
     assert abs(tilt.sum()) < 1e-6 * np.abs(tilt).max()
+
+
+def test_the_contact_pages_punch_runs_as_written(capsys):
+    import re
+    from pathlib import Path
+
+    doc = Path(__file__).resolve().parent.parent / "docs" / "contact.md"
+    text = doc.read_text(encoding="utf-8")
+    section = text[text.index("### A foam with shear"):]
+    code = re.findall(r"```python\n(.*?)```", section, flags=re.S)[0]
+    exec(compile(code, str(doc), "exec"), {})  # noqa: S102 - the documented example itself
+    out = capsys.readouterr().out
+    ratios = [float(v) for v in re.findall(r"N, (\d\.\d+) of the closed form", out)]
+    assert len(ratios) == 3 and abs(ratios[2] - 1) < PUNCH_TOL[40] and abs(ratios[1] - 1) < PUNCH_TOL[20]
+    assert abs(ratios[2] - 1) < abs(ratios[1] - 1)

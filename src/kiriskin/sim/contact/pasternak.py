@@ -136,26 +136,30 @@ def compliance(f: Pasternak, points: np.ndarray, area: np.ndarray, *, derivative
     from scipy.special import k0e, k1e
 
     area = np.asarray(area, float)
+    p = np.asarray(points, float)
+    n = len(p)
     a, _, self_c, log_fac = _terms(f, area)
-    d = points[:, None, :] - points[None, :, :]
-    r = np.linalg.norm(d, axis=2)
-    cap = a[:, None] + a[None, :]
     ell = f.spread
+    # the pairs i < j nearer than KERNEL_CUTOFF spreads (the others are 0), from |p_i|² + |p_j|² − 2 p_i·p_j
+    sq = np.einsum("ij,ij->i", p, p)
+    r2 = sq[:, None] + sq[None, :] - 2.0 * (p @ p.T)
+    i, j = np.nonzero(np.triu(r2 < (KERNEL_CUTOFF * ell) ** 2, 1))
+    dij = p[i] - p[j]
+    r = np.sqrt(np.einsum("ij,ij->i", dij, dij))
+    cap = a[i] + a[j]
     z = np.maximum(r, cap) / ell
-    # f_i f_j K0(z) = k0e(z) exp(log f_i + log f_j - z), the exponent <= 0 (log f < x, z >= x_i + x_j);
-    # evaluated for the pairs nearer than KERNEL_CUTOFF spreads only (the others are 0)
-    near = np.flatnonzero(z < KERNEL_CUTOFF)
-    zn = z.flat[near]
-    common = np.exp((log_fac[:, None] + log_fac[None, :]).flat[near] - zn) / (2.0 * np.pi * f.shear_layer)
-    C = np.zeros_like(z)
-    C.flat[near] = common * k0e(zn)
-    np.fill_diagonal(C, self_c)
+    # f_i f_j K0(z) = k0e(z) exp(log f_i + log f_j - z), the exponent <= 0 (log f < x, z >= x_i + x_j)
+    common = np.exp(log_fac[i] + log_fac[j] - z) / (2.0 * np.pi * f.shear_layer)
+    C = np.zeros((n, n))
+    C[i, j] = C[j, i] = common * k0e(z)
+    C[np.arange(n), np.arange(n)] = self_c
     if not derivative:
         return C
-    apart = (r > cap).flat[near] & ((near // len(r)) != (near % len(r)))
-    dC = np.zeros_like(z)
-    dC.flat[near] = np.where(apart, -common * k1e(zn) / ell, 0.0)  # K0' = -K1
-    e = d / np.where(r > 0, r, 1.0)[:, :, None]
+    dC = np.zeros((n, n))
+    dC[i, j] = dC[j, i] = np.where(r > cap, -common * k1e(z) / ell, 0.0)  # K0' = -K1
+    e = np.zeros((n, n, 3))
+    u = dij / np.where(r > 0, r, 1.0)[:, None]
+    e[i, j], e[j, i] = u, -u
     return C, dC, e
 
 
