@@ -121,8 +121,9 @@ class StripSetup:
         check_subdivisions("reach_subdivisions", self.reach_subdivisions, optional=True)
         if self.drag.foam_shear is not None:
             raise bad_value("drag.foam_shear", "None for the strip (its batch sets every design over one patch of "
-                            "foam, and a shear layer would couple them; the tube's drag takes it)",
-                            self.drag.foam_shear)
+                            "foam, which a shear layer would couple, and its periodic cell would need the foam's "
+                            "images: tried, never steady and about 100 x slower, docs/notes; the tube's drag takes "
+                            "it)", self.drag.foam_shear)
 
     def with_(self, **kw) -> "StripSetup":
         return replace(self, **kw)

@@ -305,14 +305,11 @@ def _foam_forces(cs, x: np.ndarray, rows: np.ndarray, offset, surface) -> np.nda
     """The foam's normal forces (N) at contact points ``rows`` of ``cs`` at positions ``x``: the per-point law,
     or a coupled foam's solve over those points (all the pressed points: the others do not touch)."""
     found = cs.contact.foundation
-    delta = -surface.gap(x, offset, derivatives=False)[0]
-    if not found.coupled:
-        return found.force(cs.area[rows], delta)
-    from kiriskin.sim.contact import Plane
-    from kiriskin.sim.contact.pasternak import in_plane
+    if found.coupled:
+        from kiriskin.sim.contact.law import coupled_forces
 
-    normal = surface.normal if isinstance(surface, Plane) else surface.plane.normal
-    return found.forces(in_plane(x, normal), cs.area[rows], delta)
+        return coupled_forces(cs, x, rows, offset, surface)
+    return found.force(cs.area[rows], -surface.gap(x, offset, derivatives=False)[0])
 
 
 def pressed_points(h, i: int) -> np.ndarray:

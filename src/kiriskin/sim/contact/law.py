@@ -394,6 +394,18 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     return ContactResponse(g, active, slip, f, fN, ft, pres, tnorm, K, normal, coupling, clearance)
 
 
+def coupled_forces(setup: "ContactSetup", x: np.ndarray, rows: np.ndarray, offset, surface=None) -> np.ndarray:
+    """A coupled foam's normal forces (N) at the contact points ``rows`` of ``setup`` at positions ``x`` (those
+    rows'), the problem solved over those points alone (all the pressed points: the others do not touch);
+    ``surface``: the foam's (default the contact's)."""
+    from kiriskin.sim.contact.pasternak import in_plane, solve
+
+    surf = setup.contact.surface if surface is None else surface
+    normal = surf.normal if isinstance(surf, Plane) else surf.plane.normal
+    delta = -surf.gap(x, offset, derivatives=False)[0]
+    return solve(setup.contact.foundation, in_plane(x, normal), setup.area[rows], delta).force
+
+
 def _coupled(setup: "ContactSetup", x: np.ndarray, g: np.ndarray, surf, tangent: bool):
     """The coupled foam's solution at the points ``x`` with gaps ``g``, from the last active set (a cache)."""
     from kiriskin.sim.contact.pasternak import in_plane, solve
