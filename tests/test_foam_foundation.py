@@ -9,11 +9,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _contact_fd import fd_tangent
+from _contact_fd import fd_tangent, surfaces
 
 from kiriskin.errors import KiriskinError
-from kiriskin.sim.contact import (CONTACT, Contact, ContactState, CrushableFoam, Foundation, Plane, RandomProfile,
-                                  RoughPlane, SinusoidalProfile, Step, TabulatedFoam, Winkler, respond, run_steps)
+from kiriskin.sim.contact import (CONTACT, Contact, ContactState, CrushableFoam, Foundation, Plane, Step, TabulatedFoam,
+                                  Winkler, respond, run_steps)
 from kiriskin.sim.contact.foundation import CRUSH_LIMIT
 from kiriskin.sim.contact.law import ContactSetup
 
@@ -28,13 +28,7 @@ INTERPOLATION_TOL = 1e-3
 LAW_FD_TOL = 1e-6
 
 PLANE = Plane(point=(0.3, -0.2, 1.0), normal=(0.2, -0.1, 1.0))
-SURFACES = {
-    "plane": PLANE,
-    "sinusoid": RoughPlane(plane=PLANE, profile=SinusoidalProfile(amplitude=0.2, wavelength=2.0,
-                                                                  direction=(1, 0.3, 0))),
-    "random": RoughPlane(plane=PLANE, profile=RandomProfile(rms=0.1, correlation_length=1.0, seed=3, extent=20.0,
-                                                            n_modes=64)),
-}
+SURFACES = surfaces(PLANE, wavelength=2.0, correlation=1.0)
 FOAM = CrushableFoam(thickness=1.0, modulus=1.0, plateau=0.1, densification_strain=0.9)
 #: nominal strains of the six nodes of the tangent test: elastic rise, plateau, densification
 STRAINS = np.array([0.05, 0.2, 0.45, 0.7, 0.9, 0.97])

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _contact_fd import anchors_around, surfaces
 from scipy.special import k0, k1
 
 from kiriskin.errors import AnalysisError, KiriskinError
-from kiriskin.sim.contact import (Contact, ContactState, Pasternak, Plane, RandomProfile, RoughPlane,
-                                  SinusoidalProfile, Step, Winkler, respond, run_steps)
+from kiriskin.sim.contact import Contact, ContactState, Pasternak, Plane, Step, Winkler, respond, run_steps
 from kiriskin.sim.contact.law import ContactSetup
 from kiriskin.sim.contact.pasternak import compliance, in_plane, solve
 
@@ -114,13 +114,7 @@ def test_complementarity_and_the_dip_beside_a_pressed_point():
 
 
 PLANE = Plane(point=(0.3, -0.2, 1.0), normal=(0.2, -0.1, 1.0))
-SURFACES = {
-    "plane": PLANE,
-    "sinusoid": RoughPlane(plane=PLANE, profile=SinusoidalProfile(amplitude=0.2, wavelength=6.0,
-                                                                  direction=(1, 0.3, 0))),
-    "random": RoughPlane(plane=PLANE, profile=RandomProfile(rms=0.1, correlation_length=3.0, seed=3, extent=20.0,
-                                                            n_modes=64)),
-}
+SURFACES = surfaces(PLANE, wavelength=6.0, correlation=3.0)
 
 
 def _cluster(surf, rng, n=9):
@@ -157,11 +151,7 @@ def test_coupled_tangent_matches_finite_differences(name, regime):
     setup = ContactSetup(c, np.arange(n), FOAM.stiffness(area), np.full(n, kt), area=area)
     off = np.array([0.05, -0.02, 0.01])
     x = x + off
-    t1, t2, _ = PLANE.frame
-    size = 1e-6 if regime == "stick" else 5e-3
-    dirs = rng.normal(size=(n, 2))
-    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
-    anchor = (x - off) + size * (dirs[:, :1] * t1 + dirs[:, 1:] * t2)
+    anchor = anchors_around(PLANE, x - off, 1e-6 if regime == "stick" else 5e-3, rng)
     state = ContactState(anchor, np.full(n, regime == "slip-kinetic"), np.zeros(n))
     r = respond(setup, x, off, state)
     ia = np.flatnonzero(r.active)

@@ -13,6 +13,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from _mirror import assert_tube_mirror_law
 
 from kiriskin import catalogue
 from kiriskin.friction.params import DragSetup
@@ -41,14 +42,7 @@ def test_the_strips_mirror_laws_hold_on_facet_points():
 
 @pytest.mark.slow
 def test_the_tubes_mirror_law_holds_on_facet_points():
-    setup = FACETS.with_(open_mm=12.0, stroke_mm=1.0, roughness_rms=0.0)
-    ap = catalogue.get("AP")
-    a = predict_tube(ap, setup, n_axial=3)
-    b = predict_tube(ap.mirrored(), setup.with_(first="down"), n_axial=3)
-    assert a.message == b.message == ""
-    assert len(a.force_N) == len(b.force_N)
-    np.testing.assert_allclose(b.force_N, -a.force_N, atol=MIRROR_FORCE_TOL * np.max(np.abs(a.force_N)))
-    np.testing.assert_allclose(b.normal_N, a.normal_N, atol=MIRROR_FORCE_TOL * np.max(np.abs(a.normal_N)))
+    assert_tube_mirror_law(FACETS.with_(open_mm=12.0, stroke_mm=1.0, roughness_rms=0.0), MIRROR_FORCE_TOL)
 
 
 def test_the_cli_takes_the_subdivisions(drag_setups, capsys):

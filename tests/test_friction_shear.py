@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _mirror import assert_tube_mirror_law
 
 from kiriskin import catalogue
 from kiriskin.cli import main
@@ -74,13 +75,5 @@ def test_a_short_tube_drag_on_the_foam_with_shear(tmp_path):
 def test_the_tubes_mirror_law_holds_on_the_foam_with_shear():
     """AP and its mirror image dragged the other way first on the flat foam with shear: the same drag,
     mirrored (the coupled solve has no preferred direction)."""
-    from kiriskin.friction.tube import predict_tube
-
     setup = DragSetup(open_mm=12.0, stroke_mm=1.0, roughness_rms=0.0, subdivisions=4, foam_shear=SHEAR)
-    ap = catalogue.get("AP")
-    a = predict_tube(ap, setup, n_axial=3)
-    b = predict_tube(ap.mirrored(), setup.with_(first="down"), n_axial=3)
-    assert a.message == b.message == ""
-    assert len(a.force_N) == len(b.force_N)
-    np.testing.assert_allclose(b.force_N, -a.force_N, atol=MIRROR_FORCE_TOL * np.max(np.abs(a.force_N)))
-    np.testing.assert_allclose(b.normal_N, a.normal_N, atol=MIRROR_FORCE_TOL * np.max(np.abs(a.normal_N)))
+    assert_tube_mirror_law(setup, MIRROR_FORCE_TOL)
