@@ -9,7 +9,9 @@ the position in the surface's frame; :mod:`~kiriskin.sim.contact.surfaces` for `
   ``f_N = p_n G``, of magnitude ``p = p_n |G|``. On a nonlinear foundation (penalty method)
   ``p_n = f(-g)``, the foundation's force ``A σ(-g/t)``, and ``κ`` in the tangent below is its
   slope ``f'(-g) = A σ'(-g/t)/t`` (:mod:`~kiriskin.sim.contact.foundation`); a Winkler layer is
-  the penalty law with ``κ = E A/t``.
+  the penalty law with ``κ = E A/t``. On a coupled foam (:class:`~kiriskin.sim.contact.pasternak.Pasternak`)
+  the ``p_n`` of all points are one complementarity problem's forces, and ``∂p_n/∂x`` adds blocks
+  between points to the tangent (``ContactResponse.coupling``).
 * Tangential: with ``ν = G/|G|``, ``P = I - ν νᵀ`` and the committed slip anchor ``a`` (in
   the surface frame), the elastic predictor is ``t* = -κ_t P (y - a)``. If ``|t*| ≤ µ p`` the
   node sticks and ``t = t*``; otherwise it slips and the radial return gives
