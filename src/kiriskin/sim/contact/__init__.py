@@ -23,7 +23,7 @@ from kiriskin.sim.contact.law import Contact, ContactState, respond
 from kiriskin.sim.contact.quadrature import CornerRefinement
 from kiriskin.sim.contact.surfaces import Plane, RandomProfile, RoughPlane, SinusoidalProfile
 
-__all__ = ["Plane", "RoughPlane", "SinusoidalProfile", "RandomProfile", "Winkler", "CrushableFoam", "TabulatedFoam", "Pasternak",
-           "Foundation", "Contact", "Step",
+__all__ = ["Plane", "RoughPlane", "SinusoidalProfile", "RandomProfile", "Winkler", "CrushableFoam", "TabulatedFoam",
+           "Pasternak", "Foundation", "Contact", "Step",
            "run_steps", "run_branches", "ContactHistory", "Dynamics", "Crossing", "lumped_mass", "tributary_area",
            "ContactState", "respond", "slip_events", "Inertia", "Batch", "CONTACT", "CornerRefinement"]

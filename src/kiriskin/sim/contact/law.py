@@ -325,9 +325,10 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     else:
         g, _, _ = surf.gap(x, off, derivatives=False)
     found = setup.contact.foundation if setup.nonlinear else None
+    normal = surf.normal if isinstance(surf, Plane) else surf.plane.normal
     sol = None
     if setup.coupled:  # a foam with shear: the forces of all points at once
-        sol = _coupled(setup, x, g, surf, tangent)
+        sol = _coupled(setup, x, g, normal, tangent)
         pn_all = sol.force
     elif found is not None:  # a nonlinear foam: its force A σ(δ/t) at the penetration δ = -g (penalty method)
         pn_all = found.force(setup.area, -g)
@@ -342,7 +343,6 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     slip = np.zeros(n, bool)
     K = coupling = None
     ia = np.flatnonzero(active)
-    normal = surf.normal if isinstance(surf, Plane) else surf.plane.normal
     clearance = None if sol is None else sol.clearance
     if len(ia) == 0:
         return ContactResponse(g, active, slip, f, fN, ft, pres, tnorm, np.zeros((0, 3, 3)) if tangent else None,
@@ -408,11 +408,11 @@ def coupled_forces(setup: "ContactSetup", x: np.ndarray, rows: np.ndarray, offse
     return solve(setup.contact.foundation, in_plane(x, normal), setup.area[rows], delta).force
 
 
-def _coupled(setup: "ContactSetup", x: np.ndarray, g: np.ndarray, surf, tangent: bool):
-    """The coupled foam's solution at the points ``x`` with gaps ``g``, from the last active set (a cache)."""
+def _coupled(setup: "ContactSetup", x: np.ndarray, g: np.ndarray, normal, tangent: bool):
+    """The coupled foam's solution at the points ``x`` with gaps ``g`` on the foam of mean-plane ``normal``, from
+    the last active set (a cache)."""
     from kiriskin.sim.contact.pasternak import in_plane, solve
 
-    normal = surf.normal if isinstance(surf, Plane) else surf.plane.normal
     memo = setup.heights
     guess = memo.get("coupled_active")
     if guess is not None and guess.shape != g.shape:

@@ -241,7 +241,6 @@ def solve(f: Pasternak, points, area, penetration, *, guess: np.ndarray | None =
     if not A.any():
         A = np.ones(len(cand), bool)
     diag = np.diag(C)
-    P = None
     for _ in range(MAX_ACTIVE_SET_ITERATIONS):
         P = np.zeros(len(cand))
         if A.any():
