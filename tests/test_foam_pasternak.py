@@ -45,6 +45,10 @@ def test_parameters_and_refusals():
     with pytest.raises(AnalysisError, match="coupled"):
         FOAM.force([1.0], [0.5])
     assert "Pasternak" in FOAM.describe() and "spread 2.19 mm" in FOAM.describe()
+    # a shear layer so stiff that the points sink as one: a clear error, naming the spread
+    rigid = Pasternak(thickness=6.0, modulus=0.25, shear_modulus=1e300)
+    with pytest.raises(AnalysisError, match="not positive definite.*spread 6.93e\\+150 mm"):
+        rigid.forces(np.array([[0.0, 0, 0], [1.0, 0, 0]]), np.ones(2), np.array([0.5, 0.2]))
 
 
 def test_without_shear_the_foam_is_the_winkler_layer():

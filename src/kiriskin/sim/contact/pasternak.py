@@ -203,14 +203,15 @@ class Solution:
         return -D[:, :, None] * G[None, :, :] - (D @ E.reshape(n, 3 * n)).reshape(n, n, 3)
 
 
-def _cholesky(C: np.ndarray):
+def _cholesky(C: np.ndarray, spread: float):
     from scipy.linalg import LinAlgError, cho_factor
 
     try:
         return cho_factor(C, lower=True, check_finite=False)
-    except LinAlgError as exc:  # the capped disc means of very close points
+    except LinAlgError as exc:  # the capped disc means of very close points, or a foam that moves as one
         raise AnalysisError(f"the Pasternak foam's compliance of {len(C)} contact points is not positive "
-                            "definite (points much closer than their discs' radii)") from exc
+                            f"definite to round-off (points much closer than their discs' radii, or a spread "
+                            f"{spread:.3g} mm so long against their distances that they sink as one)") from exc
 
 
 def solve(f: Pasternak, points, area, penetration, *, guess: np.ndarray | None = None,
@@ -244,14 +245,14 @@ def solve(f: Pasternak, points, area, penetration, *, guess: np.ndarray | None =
     for _ in range(MAX_ACTIVE_SET_ITERATIONS):
         P = np.zeros(len(cand))
         if A.any():
-            P[A] = cho_solve(_cholesky(C[np.ix_(A, A)]), dl[A], check_finite=False)
+            P[A] = cho_solve(_cholesky(C[np.ix_(A, A)], f.spread), dl[A], check_finite=False)
         y = C @ P - dl  # the gap between the skin and the depressed foam (0 on A)
         new = P - y / diag > 0
         if np.array_equal(new, A):
             break
         A = new
     else:
-        L = _cholesky(C)[0]
+        L = _cholesky(C, f.spread)[0]
         L = np.tril(L)
         P = nnls(L.T, solve_triangular(L, dl, lower=True, check_finite=False))[0]
         A = P > 0
@@ -269,7 +270,7 @@ def solve(f: Pasternak, points, area, penetration, *, guess: np.ndarray | None =
         return Solution(force, act, clear)
     ia = np.flatnonzero(A)
     on = np.ix_(ia, ia)
-    D = cho_solve(_cholesky(C[on]), np.eye(len(ia)), check_finite=False)
+    D = cho_solve(_cholesky(C[on], f.spread), np.eye(len(ia)), check_finite=False)
     return Solution(force, act, clear, D, parts[1][on], parts[2][on])
 
 
