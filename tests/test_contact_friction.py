@@ -476,3 +476,28 @@ def test_a_moved_tie_reference_carries_its_followers():
     rd2, r2 = h2.reaction_dofs, np.asarray(h2.reactions)[-1]
     at2 = r2[(rd2[:, 0] == 2) & (rd2[:, 1] == 0)].sum()
     assert at2 == pytest.approx(-r2[(rd2[:, 0] == 0) & (rd2[:, 1] == 0)].sum(), rel=1e-9)
+
+
+def test_a_point_that_keeps_flipping_between_stick_and_slip_is_latched_onto_kinetic_friction():
+    """The driver's latch (``driver._latch``): a point at rest found slipping, then sticking, twice, is put on
+    kinetic friction; a point that keeps slipping, one that flips once, one already sliding and one out of
+    contact are not touched."""
+    from types import SimpleNamespace
+
+    from kiriskin.sim.contact.driver import LATCH_RESTICKS, _latch
+    from kiriskin.sim.contact.law import ContactState
+
+    n = 5
+    state = ContactState(np.zeros((n, 3)), np.array([False, False, False, True, False]), np.zeros(n))
+    active = np.array([True, True, True, True, False])
+    # per iteration, which points slip: 0 flips every iteration, 1 flips once, 2 always slips,
+    # 3 is sliding already (it flips too), 4 is out of contact
+    seq = [[1, 1, 1, 1, 0], [0, 0, 1, 0, 0], [1, 0, 1, 1, 0], [0, 0, 1, 0, 0]]
+    slipped = counts = None
+    for k, row in enumerate(seq):
+        c = SimpleNamespace(slip=np.array(row, bool), active=active)
+        slipped, counts = _latch(state, c, slipped, counts)
+        if k < 2 * LATCH_RESTICKS - 1:
+            assert not state.sliding[0], k
+    assert LATCH_RESTICKS == 2
+    assert state.sliding.tolist() == [True, False, False, True, False]

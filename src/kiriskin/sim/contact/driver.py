@@ -661,6 +661,13 @@ MIN_DAMPING: float = 1.0 / 64
 #: range) is dropped if such blocks are at most ``DROP_SHARE`` of the blocks still solved.
 DROP_RESIDUAL: float = 1e-4
 DROP_SHARE: float = 0.25
+#: The static-to-kinetic latch (:func:`_newton`): a contact point at rest that the iterations find slipping and
+#: then sticking again this many times has broken loose; kinetic friction tests it for the rest of the solve.
+#: (With ``µs > µk`` the return mapping jumps from ``µs p`` to ``µk p`` on the cone: such a point can have no
+#: state at all — sticking, its trial force exceeds ``µs p``; slipping at ``µk p``, the others' reply brings it
+#: back inside — and Newton flips it at every iteration. A point that broke loose slides until its trial force
+#: falls to ``µk p``, and that law is continuous. A solve without such a cycle is not touched.)
+LATCH_RESTICKS: int = 2
 
 
 def _newton(sy: _System, q, lam, zp, off, state, *, tol: Tolerances, max_iter: int, q_start,
@@ -673,8 +680,11 @@ def _newton(sy: _System, q, lam, zp, off, state, *, tol: Tolerances, max_iter: i
     nb = 1 if sy.dof_block is None else sy.n_blocks
     damping = np.ones(nb)
     block_hist = []
+    slipped = resticks = None
     for it in range(max_iter + 1):
         ev = sy.evaluate(q, lam, zp, off, state)
+        if state is not None and ev.contact is not None and ev.contact.active.any():
+            slipped, resticks = _latch(state, ev.contact, slipped, resticks)
         R = sy.live(ev.R if dyn is None else dyn.residual(q, ev))
         rn = float(np.linalg.norm(R))
         hist.append(rn)
@@ -716,6 +726,23 @@ def _newton(sy: _System, q, lam, zp, off, state, *, tol: Tolerances, max_iter: i
         prev, dq_norm = dq_norm, float(np.linalg.norm(dq))
     raise SolverError(f"Newton did not converge in {max_iter} iterations (|R| = {rn:.3e}; "
                       f"residuals {' '.join(f'{v:.1e}' for v in hist[-6:])})")
+
+
+def _latch(state: ContactState, c, slipped, resticks) -> tuple[np.ndarray, np.ndarray]:
+    """Count the re-sticks of the points at rest (slipping at the last iteration, sticking at this one) and put
+    those with :data:`LATCH_RESTICKS` of them on kinetic friction (``state.sliding``, the solve's own copy:
+    :func:`_trial_state`); the points slipping now and the counts."""
+    now = c.slip & c.active
+    if slipped is None:
+        return now, np.zeros(len(now), np.int64)
+    resticks = resticks + (slipped & ~now & c.active & ~state.sliding)
+    caught = resticks >= LATCH_RESTICKS
+    if caught.any():
+        state.sliding[caught] = True
+        resticks[caught] = 0
+        log.info("latched %d contact point(s) flipping between stick and slip onto kinetic friction",
+                 int(caught.sum()))
+    return now, resticks
 
 
 class _HHT:
@@ -1116,7 +1143,7 @@ def _trial_state(cur: _Cursor):
     if cur.state is None:
         return None
     s = cur.state
-    return ContactState(s.anchor, s.sliding, s.lam.copy())
+    return ContactState(s.anchor, s.sliding.copy(), s.lam.copy())
 
 
 def _static_increment(sy, cur: _Cursor, target, *, tol, max_iter, max_cuts, crossing, get_mass,
