@@ -77,3 +77,21 @@ def test_the_tubes_mirror_law_holds_on_the_foam_with_shear():
     mirrored (the coupled solve has no preferred direction)."""
     setup = DragSetup(open_mm=12.0, stroke_mm=1.0, roughness_rms=0.0, subdivisions=4, foam_shear=SHEAR)
     assert_tube_mirror_law(setup, MIRROR_FORCE_TOL)
+
+
+@pytest.mark.slow
+def test_the_paper_sp_tube_presses_the_foam_with_shear_through_the_latch(caplog):
+    """The paper's 5 × 4 SP tube pressed into the foam with shear: in its approach one contact point at rest
+    flips between stick and slip at every Newton iteration (``µs > µk`` leaves it no state). The driver's latch
+    puts it on kinetic friction and the short drag completes; without the latch the approach cycled through
+    every cut and crossing (more than 5 minutes, against about 13 s: docs/notes, the latch)."""
+    import logging
+
+    from kiriskin.friction.tube import predict_tube
+
+    caplog.set_level(logging.INFO, logger="kiriskin.sim.contact.driver")
+    r = predict_tube(catalogue.get("SP"), DragSetup(foam_shear=SHEAR, stroke_mm=0.5, increments_per_mm=2.0))
+    assert r.message == ""
+    assert "onto kinetic friction" in caplog.text
+    scale = np.max(np.abs(r.force_N))
+    np.testing.assert_allclose(r.force_N, -r.surface_x_N, atol=1e-6 * scale)
