@@ -494,10 +494,13 @@ def test_a_point_that_keeps_flipping_between_stick_and_slip_is_latched_onto_kine
     # 3 is sliding already (it flips too), 4 is out of contact
     seq = [[1, 1, 1, 1, 0], [0, 0, 1, 0, 0], [1, 0, 1, 1, 0], [0, 0, 1, 0, 0]]
     slipped = counts = None
+    caught = []
     for k, row in enumerate(seq):
         c = SimpleNamespace(slip=np.array(row, bool), active=active)
-        slipped, counts = _latch(state, c, slipped, counts)
+        slipped, counts, n_caught = _latch(state, c, slipped, counts)
+        caught.append(n_caught)
         if k < 2 * LATCH_RESTICKS - 1:
             assert not state.sliding[0], k
     assert LATCH_RESTICKS == 2
+    assert caught == [0, 0, 0, 1]
     assert state.sliding.tolist() == [True, False, False, True, False]

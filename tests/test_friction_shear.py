@@ -83,15 +83,21 @@ def test_the_tubes_mirror_law_holds_on_the_foam_with_shear():
 def test_the_paper_sp_tube_presses_the_foam_with_shear_through_the_latch(caplog):
     """The paper's 5 × 4 SP tube pressed into the foam with shear: in its approach one contact point at rest
     flips between stick and slip at every Newton iteration (``µs > µk`` leaves it no state). The driver's latch
-    puts it on kinetic friction and the short drag completes; without the latch the approach cycled through
+    puts it on kinetic friction and the short drag (3 mm strokes) completes; without the latch the approach cycled through
     every cut and crossing (more than 5 minutes, against about 13 s: docs/notes, the latch)."""
     import logging
 
     from kiriskin.friction.tube import predict_tube
 
     caplog.set_level(logging.INFO, logger="kiriskin.sim.contact.driver")
-    r = predict_tube(catalogue.get("SP"), DragSetup(foam_shear=SHEAR, stroke_mm=0.5, increments_per_mm=2.0))
+    r = predict_tube(catalogue.get("SP"), DragSetup(foam_shear=SHEAR, stroke_mm=3.0, increments_per_mm=2.0))
     assert r.message == ""
-    assert "onto kinetic friction" in caplog.text
+    # the prediction counts the latches of the solves it kept: at most those logged (a failed attempt's are
+    # logged too)
+    logged = [int(m.split()[1]) for m in caplog.messages if m.startswith("latched ")]
+    assert 1 <= r.latched <= sum(logged)
+    from kiriskin.friction.trace import reduce_prediction, summary
+
+    assert summary(r, reduce_prediction(r))["latched"] == r.latched  # `kiriskin friction --json`
     scale = np.max(np.abs(r.force_N))
     np.testing.assert_allclose(r.force_N, -r.surface_x_N, atol=1e-6 * scale)

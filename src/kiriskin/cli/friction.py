@@ -328,6 +328,9 @@ def _run_one(args, design, setup) -> int:
         m = out["mirror_check"]
         print(f"  mirror law: {'holds' if m['holds'] else 'BROKEN'} (rod forces of the mirrored drag differ by "
               f"{m['deviation'] if m['deviation'] is not None else 'inf'} of the largest; tolerance {m['tolerance']:g})")
+    if out["latched"]:
+        print(f"  {out['latched']} contact point(s) had no quasi-static state and were latched onto kinetic "
+              "friction (docs/contact.md: the latch)")
     if pred.message:
         print(f"  note: {pred.message}")
     if args.csv:

@@ -144,6 +144,7 @@ def summary(pred: TubePrediction, reduced) -> dict:
         "foam_compression_mm": f(pred.compression_mm),
         "energy_released_N_mm": None if pred.energy is None else f(pred.energy.released[-1]),
         "energy_created": None if pred.energy is None else f(pred.energy.created),
+        "latched": int(pred.latched),
         "warnings": [w for w in (pred.compression_warning,) if w],
         "message": pred.message,
     }

@@ -122,6 +122,9 @@ class TubePrediction:
     compression_mm: float = float("nan")  # the foam's largest compression over the drag (mm)
     surface_x_N: np.ndarray | None = None  # total force of the foam on the skin along x: friction + normal
     energy: "EnergyLedger | None" = None  # the drag's energy account (from the end of the approach)
+    #: contact points the run's solves latched onto kinetic friction (``sim.contact.driver.LATCH_RESTICKS``: points
+    #: at rest that had no quasi-static state), the approach included
+    latched: int = 0
 
     @property
     def compression_warning(self) -> str | None:
@@ -457,7 +460,7 @@ def predict_tube(design: Design, setup: DragSetup = DragSetup(), *, preset: Pres
     return TubePrediction(design, setup, float(gap), open_mm, opened, time_s, travel[sel], rx[sel],
                           h.normal_N[sel], direction, cycle, events, share, snaps, km, contact_start.surface, message,
                           friction_x[sel], tuple(jumps), popped, compression,
-                          np.asarray(h.surface_force, float)[sel, 0], ledger)
+                          np.asarray(h.surface_force, float)[sel, 0], ledger, int(np.sum(h.latched)))
 
 
 @dataclass(frozen=True)

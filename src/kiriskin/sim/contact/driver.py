@@ -128,7 +128,8 @@ class ContactHistory:
     ``contact_nodes`` (nc,), ``sliding`` / ``in_contact`` node arrays, ``surface_offset`` (n, 3),
     ``max_penetration`` (mm), ``dissipation`` (cumulative friction work, N·mm), ``energy``
     (elastic, N·mm), ``kinetic`` (N·mm), ``iterations``, ``residuals`` (Newton residual norms of
-    the last solve), ``dynamic`` (integrated by HHT-α or crossed dynamically), and
+    the last solve), ``dynamic`` (integrated by HHT-α or crossed dynamically), ``latched`` (contact
+    points the increment's solves latched onto kinetic friction: :data:`LATCH_RESTICKS`), and
     ``slip_events`` ``[(time, force_drop_N, nodes)]``; ``dropped_blocks`` (blocks a batch gave
     up, see ``drop_after`` of :func:`run_steps`); ``completed``/``message``."""
 
@@ -153,6 +154,7 @@ class ContactHistory:
     iterations: list = field(default_factory=list)
     residuals: list = field(default_factory=list)
     dynamic: list = field(default_factory=list)
+    latched: list = field(default_factory=list)
     slip_events: list = field(default_factory=list)
     dropped_blocks: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     completed: bool = True
@@ -174,7 +176,7 @@ class ContactHistory:
         for key in ("step", "increment", "time", "z", "reactions", "normal_N", "tangential_N", "surface_force",
                     "node_force",
                     "surface_offset", "max_penetration", "dissipation", "energy", "kinetic", "iterations",
-                    "dynamic"):
+                    "dynamic", "latched"):
             setattr(self, key, np.asarray(getattr(self, key)))
         self.slip_events = slip_events(self.time, self.tangential_N, self.sliding, slip_drop, self.step)
         return self
@@ -260,6 +262,7 @@ class _Eval:
     scale: float
     unsymmetric: bool
     offset: np.ndarray
+    latched: int = 0  # contact points the solve that ended here latched onto kinetic friction
 
     @property
     def K(self) -> sp.csc_matrix | None:
@@ -681,10 +684,13 @@ def _newton(sy: _System, q, lam, zp, off, state, *, tol: Tolerances, max_iter: i
     damping = np.ones(nb)
     block_hist = []
     slipped = resticks = None
+    latched = 0
     for it in range(max_iter + 1):
         ev = sy.evaluate(q, lam, zp, off, state)
         if state is not None and ev.contact is not None and ev.contact.active.any():
-            slipped, resticks = _latch(state, ev.contact, slipped, resticks)
+            slipped, resticks, caught = _latch(state, ev.contact, slipped, resticks)
+            latched += caught
+        ev.latched = latched
         R = sy.live(ev.R if dyn is None else dyn.residual(q, ev))
         rn = float(np.linalg.norm(R))
         hist.append(rn)
@@ -728,13 +734,13 @@ def _newton(sy: _System, q, lam, zp, off, state, *, tol: Tolerances, max_iter: i
                       f"residuals {' '.join(f'{v:.1e}' for v in hist[-6:])})")
 
 
-def _latch(state: ContactState, c, slipped, resticks) -> tuple[np.ndarray, np.ndarray]:
+def _latch(state: ContactState, c, slipped, resticks) -> tuple[np.ndarray, np.ndarray, int]:
     """Count the re-sticks of the points at rest (slipping at the last iteration, sticking at this one) and put
     those with :data:`LATCH_RESTICKS` of them on kinetic friction (``state.sliding``, the solve's own copy:
-    :func:`_trial_state`); the points slipping now and the counts."""
+    :func:`_trial_state`); the points slipping now, the counts and how many points were latched now."""
     now = c.slip & c.active
     if slipped is None:
-        return now, np.zeros(len(now), np.int64)
+        return now, np.zeros(len(now), np.int64), 0
     resticks = resticks + (slipped & ~now & c.active & ~state.sliding)
     caught = resticks >= LATCH_RESTICKS
     if caught.any():
@@ -742,7 +748,7 @@ def _latch(state: ContactState, c, slipped, resticks) -> tuple[np.ndarray, np.nd
         resticks[caught] = 0
         log.info("latched %d contact point(s) flipping between stick and slip onto kinetic friction",
                  int(caught.sum()))
-    return now, resticks
+    return now, resticks, int(caught.sum())
 
 
 class _HHT:
@@ -794,6 +800,7 @@ class _Cursor:
     ke: float = 0.0  # kinetic energy ½ vᵀ M v (N·mm)
     ev_its: int = 0
     ev_res: list = field(default_factory=list)
+    latched: int = 0  # contact points latched onto kinetic friction since the last record
 
 
 @dataclass(frozen=True)
@@ -1116,7 +1123,9 @@ def _solve_static(sy, q, lam, zp, off, state, *, tol, max_iter, q_start):
         if pen <= sy.setup.contact.gap_tol:
             return ev, its, res
         state.lam[:] = uzawa(sy.setup, state, ev.contact).lam  # the increment's own copy (see _commit)
+        latched = ev.latched
         ev, its2, res = _newton(sy, ev.q, lam, zp, off, state, tol=tol, max_iter=max_iter, q_start=q_start)
+        ev.latched += latched
         its += its2
     raise SolverError(f"augmented Lagrangian: penetration {_penetration(ev):.3e} mm > gap_tol after "
                       f"{MAX_UZAWA} Uzawa updates")
@@ -1129,6 +1138,7 @@ def _penetration(ev) -> float:
 
 def _commit(sy, cur: _Cursor, ev: _Eval, *, at_rest: bool) -> _Cursor:
     cur.ev = ev
+    cur.latched += ev.latched
     cur.q = ev.q
     if sy.setup is not None:
         x = sy.setup.points(sy.model.nodes + ev.z[: sy.nu].reshape(-1, 3))
@@ -1366,3 +1376,5 @@ def _record(sy, hist: ContactHistory, cur: _Cursor, step, inc, its, res, dyn) ->
     hist.iterations.append(int(its))
     hist.residuals.append(list(res))
     hist.dynamic.append(bool(dyn))
+    hist.latched.append(cur.latched)
+    cur.latched = 0
