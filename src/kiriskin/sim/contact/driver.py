@@ -743,12 +743,12 @@ def _latch(state: ContactState, c, slipped, resticks) -> tuple[np.ndarray, np.nd
         return now, np.zeros(len(now), np.int64), 0
     resticks = resticks + (slipped & ~now & c.active & ~state.sliding)
     caught = resticks >= LATCH_RESTICKS
-    if caught.any():
+    n = int(caught.sum())
+    if n:
         state.sliding[caught] = True
         resticks[caught] = 0
-        log.info("latched %d contact point(s) flipping between stick and slip onto kinetic friction",
-                 int(caught.sum()))
-    return now, resticks, int(caught.sum())
+        log.info("latched %d contact point(s) flipping between stick and slip onto kinetic friction", n)
+    return now, resticks, n
 
 
 class _HHT:

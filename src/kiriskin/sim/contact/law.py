@@ -325,7 +325,7 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     else:
         g, _, _ = surf.gap(x, off, derivatives=False)
     found = setup.contact.foundation if setup.nonlinear else None
-    normal = surf.normal if isinstance(surf, Plane) else surf.plane.normal
+    normal = surf.normal  # a rough plane's is its mean plane's
     sol = None
     if setup.coupled:  # a foam with shear: the forces of all points at once
         sol = _coupled(setup, x, g, normal, tangent)
@@ -403,9 +403,8 @@ def coupled_forces(setup: "ContactSetup", x: np.ndarray, rows: np.ndarray, offse
     from kiriskin.sim.contact.pasternak import in_plane, solve
 
     surf = setup.contact.surface if surface is None else surface
-    normal = surf.normal if isinstance(surf, Plane) else surf.plane.normal
     delta = -surf.gap(x, offset, derivatives=False)[0]
-    return solve(setup.contact.foundation, in_plane(x, normal), setup.area[rows], delta).force
+    return solve(setup.contact.foundation, in_plane(x, surf.normal), setup.area[rows], delta).force
 
 
 def _coupled(setup: "ContactSetup", x: np.ndarray, g: np.ndarray, normal, tangent: bool):
