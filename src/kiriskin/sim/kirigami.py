@@ -24,6 +24,7 @@ preset's ``L``).
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Literal
@@ -41,9 +42,12 @@ from kiriskin.sim.layouts import layout_for
 from kiriskin.sim.imperfection import Shape
 from kiriskin.sim.laws import fold_enhanced_linear
 from kiriskin.sim.model import FOLD, Groups, Laws, Model, Stiffness, from_panels
+from kiriskin.sim.plates import MIN_FAN_ANGLE_DEG, merge_nodes, needle_edges
 from kiriskin.sim.plates import subdivide as subdivide_polygons
 from kiriskin.specimen.core import ModelOfSpecimen
-from kiriskin.specimen.topology import Layout, Topology, section_map, topology
+from kiriskin.specimen.topology import Layout, Topology, minimum_image, section_map, topology
+
+logger = logging.getLogger(__name__)
 
 BAR_GROUPS = ("panel", "flap")
 HINGE_GROUPS = ("ridge", "flap_fold", "bend")
@@ -207,17 +211,19 @@ def build(design: Design, layout: Layout = "cell", n: int = 1, m: int = 1, *, pr
     d = physical_design(design, preset)
     require_panel_edges(d)
     pl = _place(topo, d, cell_geometry(d), preset)
+    circumference = 2 * m * d.Ly  # of a tube: its pattern's period around it
+    # a tube's pattern is periodic around it: seam polygons are meshed across the seam
+    period = (1, circumference) if layout == "tube" else None
+    if subdivide > 1:  # cut edges too short to mesh (kiriskin.sim.plates, *Needles*) are welded
+        _weld_needles(pl, period)
     seed_strain, lat_ref = _seed(pl, d, seed, imperfection)
     bands: list[int] = []
-    circumference = 2 * m * d.Ly  # of a tube: its pattern's period around it
     if spec is not None and spec.end_strip > 0:  # the uncut substrate strips, elastic (Compliance)
         compliance_.stretch_end_strips(pl, spec.end_strip, preset.material.substrate)
     if spec is not None and spec.tape_band > 0:  # a band of bare substrate at every panel edge
         bands = compliance_.add_tape_bands(pl, spec.tape_band, preset.material.substrate, period=circumference)
     mesh = None
     if subdivide > 1:  # every panel and flap a plate mesh, conforming across the fold lines
-        # a tube's pattern is periodic around it: seam polygons are meshed across the seam
-        period = (1, circumference) if layout == "tube" else None
         mesh = subdivide_polygons(pl.X, pl.polys, subdivide, period=period)
     X = pl.X if mesh is None else mesh.nodes
     normals = np.tile([0.0, 0.0, 1.0], (len(X), 1))
@@ -387,6 +393,51 @@ def _place(topo: Topology, d: Design, g, preset: Preset) -> _Placement:
     pl.htype = np.array([g.hinge_type[k] for _, k in topo.hinges], np.int64)
     pl.ell = np.array([g.length[k] for _, k in topo.hinges])
     return pl
+
+
+def _weld_needles(pl: _Placement, period) -> None:
+    """Weld the ends of every free edge of ``pl`` whose fan triangle is a needle
+    (:func:`kiriskin.sim.plates.needle_edges`) into one node at the edge's midpoint (the
+    minimum image across a tube's seam), renumbering every node list of the placement. A welded
+    node keeps a pivot's key when it has one (the boundary pivot sets look for them)."""
+    pairs = needle_edges(pl.X, pl.polys, period=period)
+    if not len(pairs):
+        return
+    n_old = len(pl.X)
+    new = merge_nodes(n_old, pairs)
+    n_new = int(new.max()) + 1
+    X = pl.X.copy()
+    edge = X[pairs[:, 1]] - X[pairs[:, 0]]
+    if period is not None:
+        edge[:, period[0]] = minimum_image(edge[:, period[0]], period[1])
+    shift = 0.5 * edge  # both ends to the midpoint
+    X[pairs[:, 0]] += shift
+    X[pairs[:, 1]] -= shift
+    first = np.full(n_new, -1)
+    first[new[::-1]] = np.arange(n_old)[::-1]  # the lowest old index of every new node
+    keys = [pl.keys[i] for i in first]
+    for i in range(n_old):  # a pivot's key wins
+        if isinstance(pl.keys[i], tuple) and pl.keys[i][0] in ("O", "Op"):
+            keys[new[i]] = pl.keys[i]
+    pl.flat = pl.flat[first] + (X[first] - pl.X[first])  # the flat placement welded alike
+    pl.X, pl.keys = X[first], keys
+    pl.pos = list(pl.X)
+    pl.index = {k: int(new[i]) for k, i in pl.index.items()}
+    pl.polys = [_drop_repeats(new[np.asarray(p)]) for p in pl.polys]
+    if any(len(p) < 3 for p in pl.polys):
+        raise bad_value("polygons", "at least 3 distinct vertices after welding needle edges", len(pairs))
+    pl.octagons = [new[np.asarray(o)].tolist() for o in pl.octagons]
+    pl.HN = new[pl.HN]
+    ties = [(int(new[a]), int(new[b]), s) for a, b, s in zip(pl.masters, pl.slaves, pl.shifts) if new[a] != new[b]]
+    pl.masters, pl.slaves, pl.shifts = [t[0] for t in ties], [t[1] for t in ties], [t[2] for t in ties]
+    logger.info("welded %d needle edges (cut edges of a fan apex < %g deg): %d -> %d nodes",
+                len(pairs), MIN_FAN_ANGLE_DEG, n_old, n_new)
+
+
+def _drop_repeats(p: np.ndarray) -> list[int]:
+    """A polygon's vertex list without consecutive (cyclic) repeats."""
+    keep = p != np.roll(p, 1)
+    return p[keep].tolist() if keep.any() else p[:1].tolist()
 
 
 def _seed(pl: _Placement, d: Design, seed: str, imperfection: float):

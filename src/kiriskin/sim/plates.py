@@ -7,6 +7,13 @@ polygons that share an edge (a fold line) share its ``r − 1`` inner nodes: the
 conforming across folds, and a fold line becomes ``r`` fold hinges, like the paper's
 connectors spread along each fold line. Unshared edges (cuts) are free boundaries.
 
+**Needles.** A fan triangle over a polygon edge much shorter than the polygon (the AP design's
+panels have a 0.079 mm cut edge 17 mm from their centre: a 0.26° apex) inverts in its plane at a
+differential strain of its two long sides of the edge's length over theirs, and the plate hinges on it
+lose their dihedral angle. :func:`needle_edges` finds the free (cut) edges whose fan triangle's apex is
+below :data:`MIN_FAN_ANGLE_DEG`; :func:`merge_nodes` welds their ends into one node at the midpoint
+(a cut edge that short is below a laser's kerf: it is not cut as an edge), so no such needle is meshed.
+
 Node order: the input nodes, then one centre per polygon of more than three vertices (in
 polygon order, as :func:`kiriskin.sim.model.from_panels` places them), then the edge nodes,
 then the interior nodes. Positions are barycentric interpolations of the input nodes, so a
@@ -35,6 +42,74 @@ import numpy as np
 
 from kiriskin.errors import bad_value
 from kiriskin.specimen.topology import minimum_image
+
+
+#: Smallest apex angle (degrees) of a polygon's fan triangle over a free edge before
+#: :func:`needle_edges` lists the edge for merging: the paper's SN, SP and AN panels have 43.6°, 10.5°
+#: and 2.9° at their sharpest, AP 0.26°.
+MIN_FAN_ANGLE_DEG: float = 1.0
+
+
+def needle_edges(nodes, polygons, *, period: tuple[int, float] | None = None,
+                 min_angle_deg: float = MIN_FAN_ANGLE_DEG) -> np.ndarray:
+    """The free edges ``(k, 2)`` (node pairs, each edge of one polygon only) whose fan triangle from
+    their polygon's area centroid has an apex below ``min_angle_deg``: the needles :func:`subdivide`
+    would mesh. Edges shared by two polygons (fold lines) are never listed.
+
+    >>> X = np.array([[0, 0, 0], [10, 0, 0], [10, 10, 0], [0.05, 10, 0], [0, 10, 0]], float)
+    >>> needle_edges(X, [[0, 1, 2, 3, 4]]).tolist()    # the 0.05 mm edge 7 mm from the centre
+    [[3, 4]]
+    """
+    from kiriskin.sim.model import _polygon_area_centroid
+
+    X = np.asarray(nodes, dtype=float)
+    if not (np.isfinite(min_angle_deg) and 0 <= min_angle_deg < 60):
+        raise bad_value("min_angle_deg", "0 <= min_angle_deg < 60 (degrees)", min_angle_deg)
+    wrap = _minimum_image(_check_period(period))
+    polys = [np.asarray(p, dtype=np.int64) for p in polygons]
+    count: dict[tuple[int, int], int] = {}
+    for p in polys:
+        for u, v in zip(p, np.roll(p, -1)):
+            key = (min(int(u), int(v)), max(int(u), int(v)))
+            count[key] = count.get(key, 0) + 1
+    cos_min = np.cos(np.radians(min_angle_deg))
+    out = []
+    for p in polys:
+        if len(p) <= 3:
+            continue
+        P = X[p[0]] + wrap(X[p] - X[p[0]])  # a seam polygon unwrapped
+        c = _polygon_area_centroid(P)[1]
+        a, b = P - c, np.roll(P, -1, axis=0) - c
+        cos = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+        for k in np.flatnonzero(cos > cos_min):
+            u, v = int(p[k]), int(p[(k + 1) % len(p)])
+            if count[(min(u, v), max(u, v))] == 1:
+                out.append((u, v))
+    return np.array(out, np.int64).reshape(-1, 2)
+
+
+def merge_nodes(n_nodes: int, pairs) -> np.ndarray:
+    """The map ``old → new`` (N,) of node indices that welds every pair of ``pairs`` (chains
+    included) into its lowest index and renumbers the others in order, without gaps.
+
+    >>> merge_nodes(5, [[3, 1]]).tolist()
+    [0, 1, 2, 1, 3]
+    """
+    parent = np.arange(n_nodes)
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for u, v in np.asarray(pairs, np.int64).reshape(-1, 2):
+        ru, rv = root(int(u)), root(int(v))
+        parent[max(ru, rv)] = min(ru, rv)
+    roots = np.array([root(i) for i in range(n_nodes)], np.int64)
+    kept = roots == np.arange(n_nodes)
+    number = np.cumsum(kept) - 1
+    return number[roots]
 
 
 @dataclass(frozen=True)
