@@ -34,7 +34,7 @@ demo: $(STAMP)
 # the paper's eight 5 x 4 tubes to 2 cm (Fig. 8) with their jaggedness; too long for the demo.
 # Resumable: a tube whose CSV and JSON exist in out/paper is not run again.
 paper: $(STAMP)
-	$(VENV)/bin/kiriskin simulate --paper-tubes --out out/paper
+	$(VENV)/bin/kiriskin simulate --paper-tubes --refine --out out/paper
 
 test: $(STAMP) test-min
 	$(PY) -m pytest -q -n auto --dist loadfile --durations=25

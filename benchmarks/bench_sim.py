@@ -33,6 +33,10 @@
   the drops above 2 % and 20 % (:func:`kiriskin.sim.jaggedness.force_drops`) and the force at a few
   displacements. ``--thin-only`` runs only this.
 
+* ``--thin-vs-panels SN,SP,AN,AP``: per design, the paper's 5 × 4 tube with panels and without
+  (:func:`kiriskin.sim.paper.run_one`, ``make paper``'s settings) back to back in this run, each
+  to 20 mm: reach, time and the thin tube's time over the tube with panels (target ≤ 5).
+
 ``--sheets-only`` prints only that table, ``--fold-only`` only the fold; ``--reps N`` sets the
 repetitions (median shown).
 """
@@ -341,6 +345,30 @@ def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full
     print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
+def report_thin_vs_panels(designs: tuple[str, ...]) -> None:
+    """Per design: the 5 × 4 tube with panels, then without, as ``make paper`` runs them, in this run;
+    the time ratio thin / panels (the target: at most 5)."""
+    import tempfile
+    from pathlib import Path
+
+    from kiriskin.sim.paper import run_one
+
+    print(f"5 x 4 tubes to 20 mm with and without panels (make paper's settings), load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
+    with tempfile.TemporaryDirectory() as tmp:
+        for design in designs:
+            sec = {}
+            for panels in (True, False):
+                rec = run_one(design, panels, Path(tmp))
+                m = rec.meta
+                sec[panels] = m["seconds"]
+                print(f"  {design} {'with panels   ' if panels else 'without panels'}: reached {m['reached_mm']:.2f} mm "
+                      f"({'completed' if m['completed'] else m['message']}), {m['increments']} increments, "
+                      f"{m['jumps']} jumps, {m['seconds']:.1f} s")
+            print(f"  {design} without / with panels: x{sec[False] / sec[True]:.2f} (target <= 5)")
+    print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sheets-only", action="store_true", help="only the per-iteration table of the sheets")
@@ -358,7 +386,12 @@ def main(argv=None) -> None:
     ap.add_argument("--thin-designs", default="SN", help="thin tube: designs, comma-separated (default SN)")
     ap.add_argument("--thin-increments", type=int, default=THIN_INCREMENTS,
                     help=f"thin tube: nominal increments to 20 mm (default {THIN_INCREMENTS}, make paper's)")
+    ap.add_argument("--thin-vs-panels", metavar="DESIGNS",
+                    help="only the 5 x 4 tubes with and without panels of DESIGNS (comma-separated), timed")
     args = ap.parse_args(argv)
+    if args.thin_vs_panels:
+        report_thin_vs_panels(tuple(args.thin_vs_panels.split(",")))
+        return
     if args.thin_increments < 1:
         ap.error(f"--thin-increments must be >= 1, got {args.thin_increments}")
     thin = dict(full_mm=args.full_mm, designs=tuple(args.thin_designs.split(",")), n_increments=args.thin_increments)

@@ -102,6 +102,58 @@ def test_paper_thin_tube_runs_with_the_definite_descent(tmp_path):
     assert "jump" not in stiff and "snap_after" not in stiff
 
 
+def test_paper_thin_tubes_refined_at_twice_the_increments(tmp_path):
+    """``refine``: the thin tubes again at twice the increments into ``refined/`` (the tubes with
+    panels not), their rows in the table's JSON and CSV, the claim read at both sizes; run again,
+    every file is reused."""
+    import csv
+
+    from kiriskin.sim.paper import REFINED_DIR, run_paper_tubes
+
+    kw = dict(designs=("SN", "SP"), panels=(True, False), tube=Tube(1, 4), displacement=0.05, n_increments=2,
+              refine=True)
+    seen = []
+    run_paper_tubes(tmp_path, on_tube=lambda r, reused: seen.append((r.name, r.meta["n_increments"], reused)), **kw)
+    assert seen == [("tube_SN_panels", 2, False), ("tube_SN_no_panels", 2, False), ("tube_SP_panels", 2, False),
+                    ("tube_SP_no_panels", 2, False), ("tube_SN_no_panels", 4, False), ("tube_SP_no_panels", 4, False)]
+    assert sorted(p.name for p in (tmp_path / REFINED_DIR).glob("*.json")) == ["tube_SN_no_panels.json",
+                                                                              "tube_SP_no_panels.json"]
+    table = json.loads((tmp_path / "paper_tubes.json").read_text())
+    assert [(r["tube"], r["n_increments"]) for r in table["refined"]] == [("tube_SN_no_panels", 4),
+                                                                         ("tube_SP_no_panels", 4)]
+    assert {r["n_increments"] for r in table["tubes"]} == {2}
+    c = table["claim"]
+    assert c["refined_non_auxetic_more_jagged"] is not None and c["robust_to_increment_size"] is not None
+    with open(tmp_path / "paper_tubes.csv", newline="") as f:
+        assert [r["n_increments"] for r in csv.DictReader(f)] == ["2"] * 4 + ["4"] * 2
+    seen.clear()
+    run_paper_tubes(tmp_path, on_tube=lambda r, reused: seen.append(reused), **kw)
+    assert seen == [True] * 6
+    run_paper_tubes(tmp_path, on_tube=lambda r, reused: seen.append((r.name, reused)),
+                    **{**kw, "designs": ("SN",), "panels": (False,), "n_increments": 4, "refine": False})
+    assert seen[-1] == ("tube_SN_no_panels", False)  # files of 2 increments are not those of 4: run again
+
+
+def test_claim_at_two_increment_sizes():
+    """The claim's increment-size criterion against hand-counted cases: robust only when both sizes give
+    the same ordering and both gaps exceed the larger change of a group's mean."""
+    from kiriskin.sim.paper import claim
+
+    def rows(na, au):
+        return [dict(panels=False, auxetic=False, drops_per_mm=na), dict(panels=False, auxetic=True, drops_per_mm=au),
+                dict(panels=True, auxetic=False, drops_per_mm=9.0)]  # a tube with panels is not counted
+
+    c = claim(rows(0.8, 0.5), rows(0.7, 0.55))  # change 0.1, gaps 0.3 and 0.15
+    assert c["increment_change_drops_per_mm"] == pytest.approx(0.1) and c["robust_to_increment_size"] is True
+    c = claim(rows(0.8, 0.5), rows(0.6, 0.55))  # change 0.2, smaller gap 0.05: same sign, not robust
+    assert c["refined_non_auxetic_more_jagged"] is True and c["robust_to_increment_size"] is False
+    c = claim(rows(0.8, 0.5), rows(0.5, 0.6))  # the ordering flips
+    assert c["refined_non_auxetic_more_jagged"] is False and c["robust_to_increment_size"] is False
+    c = claim(rows(0.8, 0.5), rows(0.7, 0.55)[:1])  # no auxetic tube refined
+    assert c["robust_to_increment_size"] is None and c["increment_change_drops_per_mm"] is None
+    assert "robust_to_increment_size" not in claim(rows(0.8, 0.5))
+
+
 def test_auxetic_designs_are_sn_and_an_as_the_paper_says():
     """The table's ``auxetic`` column: the paper (Section 5.2) calls the tubes of its Fig. 9(a), (c),
     SN and AN, auxetic; independently, their closed-form εy along the mechanism has εx's sign."""
@@ -143,8 +195,10 @@ def test_paper_tubes_cli_runs_to_two_centimetres_by_default(tmp_path, monkeypatc
     monkeypatch.setattr(paper, "run_paper_tubes", fake)
     assert main(["simulate", "--paper-tubes", "--out", str(tmp_path)]) == 0
     assert main(["simulate", "--paper-tubes", "--out", str(tmp_path), "--displacement", "3"]) == 0
+    assert main(["simulate", "--paper-tubes", "--out", str(tmp_path), "--refine"]) == 0
     assert "displacement" not in calls[0]
     assert calls[1]["displacement"] == 3.0
+    assert (calls[0]["refine"], calls[2]["refine"]) == (False, True)
     assert calls[0]["designs"] == paper.PAPER_DESIGNS and calls[0]["tube"].n_axial == 5
 
 

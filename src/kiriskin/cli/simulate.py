@@ -35,6 +35,9 @@ def register(sub) -> None:
     p.add_argument("--out", default="out/paper", help="--paper-tubes: output folder (default out/paper)")
     p.add_argument("--designs", default=None,
                    help="--paper-tubes: comma-separated designs (default SN,SP,AN,AP)")
+    p.add_argument("--refine", action="store_true",
+                   help="--paper-tubes: also run the tubes without panels at twice --increments into OUT/refined "
+                        "and read the jaggedness claim at both sizes (the increment-size criterion)")
     p.add_argument("--axial", type=int, default=5, help="tube: cells along the axis (default 5)")
     p.add_argument("--circ", type=int, default=4, help="tube: cells around (default 4, octagonal section)")
     p.add_argument("--no-panels", action="store_true",
@@ -134,18 +137,23 @@ def _run_paper_tubes(args) -> int:
     from kiriskin.specimen import Tube
 
     files = run_paper_tubes(args.out, designs=designs, tube=Tube(args.axial, args.circ),
-                            n_increments=args.increments, on_tube=on_tube, **reach)
+                            n_increments=args.increments, refine=args.refine, on_tube=on_tube, **reach)
     import json
 
     table = json.loads(next(f for f in files if f.name == "paper_tubes.json").read_text(encoding="utf-8"))
-    for r in table["tubes"]:
+    for r in table["tubes"] + table.get("refined", []):
+        inc = f", {r['n_increments']} increments" if "refined" in table else ""
         print(f"  {r['tube']:20s} drops {r['drops']:3d} ({r['drops_per_mm']:.3g} per mm, > {r['threshold']:.0%} of "
-              f"the running max force), max force {r['max_force_N']:.4g} N")
-    c = claim(table["tubes"])
-    if c["non_auxetic_more_jagged"] is not None:
-        print(f"non-auxetic tubes without panels: {c['non_auxetic_no_panels_drops_per_mm']:.3g} drops per mm; "
-              f"auxetic: {c['auxetic_no_panels_drops_per_mm']:.3g} -> non-auxetic more jagged: "
-              f"{c['non_auxetic_more_jagged']}")
+              f"the running max force{inc}), max force {r['max_force_N']:.4g} N")
+    c = claim(table["tubes"], table.get("refined"))
+    for pre, what in (("", ""), ("refined_", " at twice the increments")):
+        if c.get(pre + "non_auxetic_more_jagged") is not None:
+            print(f"non-auxetic tubes without panels{what}: {c[pre + 'non_auxetic_no_panels_drops_per_mm']:.3g} drops "
+                  f"per mm; auxetic: {c[pre + 'auxetic_no_panels_drops_per_mm']:.3g} -> non-auxetic more jagged: "
+                  f"{c[pre + 'non_auxetic_more_jagged']}")
+    if c.get("robust_to_increment_size") is not None:
+        print(f"halving the increment moves a group's mean by up to {c['increment_change_drops_per_mm']:.3g} drops "
+              f"per mm -> the ordering is robust to the increment size: {c['robust_to_increment_size']}")
     print(f"wrote {len(files)} files into {args.out}/")
     return 0
 

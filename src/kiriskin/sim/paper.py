@@ -12,8 +12,16 @@
 then the table ``paper_tubes.csv`` / ``paper_tubes.json`` (reach, forces and the jaggedness of
 each tube: force drops above a threshold per mm, :func:`kiriskin.sim.jaggedness.force_drops`) and
 the figure ``paper_tubes_fig8.png`` (per design: force–displacement with and without panels,
-mid-section radial displacement, deformed side views). A tube whose CSV and JSON exist is not
-run again (resume): the figure and table are redrawn from the files.
+mid-section radial displacement, deformed side views). A tube whose CSV and JSON exist (of the
+same cells, target and increments) is not run again (resume): the figure and table are redrawn
+from the files.
+
+The increment-size criterion (``refine``): the drop counts of a thin tube depend on the increment
+size (a finer stepping resolves snaps a coarse one crosses in one jump), so with ``refine`` the thin
+tubes are run again at twice the increments into ``refined/`` and :func:`claim` reads the paper's
+ordering at both sizes: it is ``robust_to_increment_size`` when both sizes give the same verdict and
+the gap between the non-auxetic and the auxetic tubes is larger, at both, than the change halving
+the increment makes to either group's mean.
 
 ``kiriskin simulate --paper-tubes --out DIR`` and ``make paper`` run it.
 """
@@ -61,6 +69,9 @@ def is_auxetic(design) -> bool:
 #: not jump.
 THIN_JUMP: str = "relax-definite"
 THIN_SNAP_AFTER: int = 2
+
+#: The subfolder of the thin tubes run at twice the increments (``refine``).
+REFINED_DIR: str = "refined"
 
 #: Displacements (fractions of the run's end) at which deformed snapshots are kept.
 SNAPSHOTS: tuple[float, ...] = (0.0, 0.5, 1.0)
@@ -158,32 +169,60 @@ def jaggedness_table(records: list[TubeRecord], *, threshold: float = DROP_THRES
                          completed=m["completed"], stop_reason=m["message"] or "reached the target",
                          increments=m["increments"], jumps=m["jumps"], max_force_N=float(np.max(rec.force)),
                          end_force_N=float(rec.force[-1]), drops=j.count, drops_per_mm=round(j.per_mm, 4),
-                         threshold=threshold, seconds=m["seconds"]))
+                         threshold=threshold, n_increments=m.get("n_increments"), seconds=m["seconds"]))
     return rows
 
 
-def claim(rows: list[dict]) -> dict:
-    """The paper's "non-auxetic tubes without panels are more jagged than auxetic ones", as measured:
-    mean drops per mm of the thin (no-panel) non-auxetic and auxetic tubes present."""
+def _group_means(rows: list[dict]) -> tuple[float | None, float | None]:
+    """Mean drops per mm of the thin (no-panel) non-auxetic and auxetic tubes of ``rows``."""
     thin = [r for r in rows if not r["panels"]]
     na = [r["drops_per_mm"] for r in thin if not r["auxetic"]]
     au = [r["drops_per_mm"] for r in thin if r["auxetic"]]
-    out = dict(non_auxetic_no_panels_drops_per_mm=float(np.mean(na)) if na else None,
-               auxetic_no_panels_drops_per_mm=float(np.mean(au)) if au else None)
-    out["non_auxetic_more_jagged"] = (bool(out["non_auxetic_no_panels_drops_per_mm"]
-                                           > out["auxetic_no_panels_drops_per_mm"]) if na and au else None)
+    return (float(np.mean(na)) if na else None), (float(np.mean(au)) if au else None)
+
+
+def claim(rows: list[dict], refined: list[dict] | None = None) -> dict:
+    """The paper's "non-auxetic tubes without panels are more jagged than auxetic ones", as measured:
+    mean drops per mm of the thin (no-panel) non-auxetic and auxetic tubes present. With ``refined``
+    (the thin tubes at twice the increments) also the same at that size, the largest change of a
+    group's mean between the sizes (``increment_change_drops_per_mm``) and
+    ``robust_to_increment_size``: both verdicts agree and both gaps exceed that change.
+
+    >>> rows = [dict(panels=False, auxetic=a, drops_per_mm=x) for a, x in ((False, 0.8), (True, 0.5))]
+    >>> fine = [dict(panels=False, auxetic=a, drops_per_mm=x) for a, x in ((False, 0.9), (True, 0.5))]
+    >>> c = claim(rows, fine)
+    >>> c["non_auxetic_more_jagged"], round(c["increment_change_drops_per_mm"], 3), c["robust_to_increment_size"]
+    (True, 0.1, True)
+    """
+    na, au = _group_means(rows)
+    out = dict(non_auxetic_no_panels_drops_per_mm=na, auxetic_no_panels_drops_per_mm=au,
+               non_auxetic_more_jagged=bool(na > au) if na is not None and au is not None else None)
+    if refined is None:
+        return out
+    na2, au2 = _group_means(refined)
+    out.update(refined_non_auxetic_no_panels_drops_per_mm=na2, refined_auxetic_no_panels_drops_per_mm=au2,
+               refined_non_auxetic_more_jagged=bool(na2 > au2) if na2 is not None and au2 is not None else None)
+    if out["non_auxetic_more_jagged"] is None or out["refined_non_auxetic_more_jagged"] is None:
+        out.update(increment_change_drops_per_mm=None, robust_to_increment_size=None)
+        return out
+    change = max(abs(na2 - na), abs(au2 - au))
+    out["increment_change_drops_per_mm"] = change
+    out["robust_to_increment_size"] = bool(out["non_auxetic_more_jagged"] == out["refined_non_auxetic_more_jagged"]
+                                           and min(abs(na - au), abs(na2 - au2)) > change)
     return out
 
 
-def write_table(rows: list[dict], out: Path) -> list[Path]:
-    """``paper_tubes.csv`` and ``paper_tubes.json`` (with :func:`claim`)."""
+def write_table(rows: list[dict], out: Path, refined: list[dict] | None = None) -> list[Path]:
+    """``paper_tubes.csv`` (the tubes, then any ``refined`` ones: the ``n_increments`` column tells
+    them apart) and ``paper_tubes.json`` (``tubes``, ``refined``, and :func:`claim`)."""
     p_csv, p_json = out / "paper_tubes.csv", out / "paper_tubes.json"
     with atomic_open(p_csv, "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
-        w.writerows(rows)
+        w.writerows(rows + (refined or []))
     with atomic_open(p_json, "w", encoding="utf-8") as f:
-        json.dump(dict(tubes=rows, claim=claim(rows)), f, indent=1)
+        json.dump(dict(tubes=rows, **({} if refined is None else dict(refined=refined)),
+                       claim=claim(rows, refined)), f, indent=1)
     return [p_csv, p_json]
 
 
@@ -235,12 +274,25 @@ def plot_fig8(records: list[TubeRecord], out: Path) -> Path:
     return f
 
 
+def _run_or_reuse(design: str, panels: bool, out: Path, *, resume: bool, **run) -> tuple[TubeRecord, bool]:
+    """A tube's record from its files in ``out`` when ``resume`` and they are of the same run
+    settings (cells, target, increments); else run it."""
+    rec = load_one(design, panels, out) if resume else None
+    keys = (("n_axial", run["n_axial"]), ("n_circ", run["n_circ"]), ("target_mm", run["displacement"]),
+            ("n_increments", run["n_increments"]))
+    if rec is not None and all(rec.meta.get(k) == v for k, v in keys):
+        return rec, True
+    return run_one(design, panels, out, **run), False  # none, or the files are of another set
+
+
 def run_paper_tubes(out_dir, *, designs=PAPER_DESIGNS, panels=(True, False), tube: Tube = Tube(5, 4),
                     displacement: float = 20.0, n_increments: int = 40, resume: bool = True,
-                    threshold: float = DROP_THRESHOLD, on_tube=None) -> list[Path]:
+                    threshold: float = DROP_THRESHOLD, refine: bool = False, on_tube=None) -> list[Path]:
     """Run (or, with ``resume``, reuse) the tubes of ``designs`` × ``panels`` into ``out_dir``; write
     the table and the figure; return the files. ``tube``: the cells of each (its ends and section are
-    the paper's: hinged, the panels' or the thin skin's). ``on_tube(record, reused)`` is called per tube."""
+    the paper's: hinged, the panels' or the thin skin's). ``refine``: the thin tubes again at
+    ``2 n_increments`` into ``out_dir/refined`` (the module's increment-size criterion).
+    ``on_tube(record, reused)`` is called per tube."""
     from kiriskin import catalogue
 
     n_axial, n_circ = tube.counts
@@ -251,24 +303,21 @@ def run_paper_tubes(out_dir, *, designs=PAPER_DESIGNS, panels=(True, False), tub
         catalogue.get(d)  # an unknown name fails before any run
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    records, files = [], []
-    for d in designs:
-        for p in panels:
-            rec = load_one(d, p, out) if resume else None
-            reused = rec is not None
-            if reused and (rec.meta.get("n_axial"), rec.meta.get("n_circ"), rec.meta.get("target_mm")) != \
-                    (n_axial, n_circ, displacement):
-                rec, reused = None, False  # the files are of another set: run again
-            if rec is None:
-                rec = run_one(d, p, out, n_axial=n_axial, n_circ=n_circ, displacement=displacement,
-                              n_increments=n_increments)
-            log.info("%s: %.2f mm (%s)", rec.name, rec.meta["reached_mm"],
-                     "completed" if rec.meta["completed"] else rec.meta["message"])
-            if on_tube is not None:
-                on_tube(rec, reused)
-            records.append(rec)
-            files += [out / f"{rec.name}.{ext}" for ext in ("csv", "json", "npz")]
+    runs = [(d, p, out, n_increments) for d in designs for p in panels]
+    if refine and False in panels:
+        (out / REFINED_DIR).mkdir(exist_ok=True)
+        runs += [(d, False, out / REFINED_DIR, 2 * n_increments) for d in designs]
+    records, refined, files = [], [], []
+    for d, p, where, n_inc in runs:
+        rec, reused = _run_or_reuse(d, p, where, resume=resume, n_axial=n_axial, n_circ=n_circ,
+                                    displacement=displacement, n_increments=n_inc)
+        log.info("%s (%d increments): %.2f mm (%s)", rec.name, n_inc, rec.meta["reached_mm"],
+                 "completed" if rec.meta["completed"] else rec.meta["message"])
+        if on_tube is not None:
+            on_tube(rec, reused)
+        (records if where == out else refined).append(rec)
+        files += [where / f"{rec.name}.{ext}" for ext in ("csv", "json", "npz")]
     rows = jaggedness_table(records, threshold=threshold)
-    files += write_table(rows, out)
+    files += write_table(rows, out, jaggedness_table(refined, threshold=threshold) if refine else None)
     files.append(plot_fig8(records, out))
     return files
