@@ -301,7 +301,29 @@ def test_the_docs_findings_table_is_the_codes(runs):
     assert _findings_block(doc) == table
     from kiriskin.friction.findings import tubes_table
 
-    assert _findings_block(doc, "coarse-tubes") == tubes_table(runs)
+    _assert_same_table(_findings_block(doc, "coarse-tubes"), tubes_table(runs), ROUNDOFF_POPS)
+
+
+#: Pop-down counts of the coarse tubes that round-off decides, with the counts seen: in the AN tube one
+#: type-1 hinge (instance 7) ends 0.39 mm (5 % of its length) below its base with OpenBLAS's Haswell
+#: kernels (an AMD EPYC's default) and stays up with its Prescott kernels (``OPENBLAS_CORETYPE``), every
+#: other cell of the table equal to its rounding (measured 2026-12-25). docs/friction.md says so.
+ROUNDOFF_POPS = {"AN": (0, 1)}
+
+
+def _assert_same_table(doc: str, code: str, roundoff_pops: dict) -> None:
+    """The two Markdown tables cell by cell; a design's "pops down" cell of ``roundoff_pops`` may be any
+    of its counts, in both."""
+    rows_doc, rows_code = ([[c.strip() for c in line.strip("|").split("|")] for line in t.strip().splitlines()]
+                           for t in (doc, code))
+    assert rows_doc[0] == rows_code[0] and len(rows_doc) == len(rows_code)
+    col = rows_doc[0].index("pops down")
+    for a, b in zip(rows_doc[2:], rows_code[2:]):
+        if a[0] in roundoff_pops:
+            allowed = {str(n) for n in roundoff_pops[a[0]]}
+            assert a[col] in allowed and b[col] in allowed, (a, b)
+            a, b = a[:col] + a[col + 1:], b[:col] + b[col + 1:]
+        assert a == b
 
 
 @pytest.mark.slow
