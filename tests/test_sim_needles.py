@@ -136,3 +136,22 @@ def test_welded_nodes_sit_at_the_midpoints_of_the_flat_edges():
         assert w == pl.index[keys0[v]]
         np.testing.assert_allclose(pl.X[w], X0[u] + 0.5 * edge, atol=ATOL_MM)
         np.testing.assert_allclose(pl.flat[w], pl.X[w], atol=ATOL_MM)
+
+
+def test_a_chain_of_needle_edges_welds_into_one_node_at_the_mean():
+    """Two consecutive needle edges of one polygon (three nodes within 0.1 mm): one node at their mean,
+    the polygon without the repeats, the flat placement and the keys' index alike."""
+    from kiriskin.sim import kirigami
+
+    X = np.array([[0, 0, 0], [10, 0, 0], [10, 10, 0], [9.95, 10, 0], [9.9, 10, 0], [0, 10, 0]], float)
+    pl = kirigami._Placement(np.eye(2))
+    pl.pos, pl.keys = list(X), [("R", (0, 0), 0, j) for j in range(6)]
+    pl.index = {k: i for i, k in enumerate(pl.keys)}
+    pl.polys, pl.octagons, pl.HN = [[0, 1, 2, 3, 4, 5]], [], np.zeros((0, 4), np.int64)
+    pl.X, pl.flat = X.copy(), X.copy()
+    assert needle_edges(X, pl.polys).tolist() == [[2, 3], [3, 4]]
+    kirigami._weld_needles(pl, None)
+    assert pl.polys == [[0, 1, 2, 3]] and len(pl.X) == 4
+    np.testing.assert_allclose(pl.X[2], X[2:5].mean(axis=0), atol=ATOL_MM)
+    np.testing.assert_allclose(pl.flat, pl.X, atol=ATOL_MM)
+    assert [pl.index[("R", (0, 0), 0, j)] for j in range(6)] == [0, 1, 2, 2, 2, 3]

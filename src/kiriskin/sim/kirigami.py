@@ -406,21 +406,20 @@ def _weld_needles(pl: _Placement, period) -> None:
     n_old = len(pl.X)
     new = merge_nodes(n_old, pairs)
     n_new = int(new.max()) + 1
-    X = pl.X.copy()
-    edge = X[pairs[:, 1]] - X[pairs[:, 0]]
-    if period is not None:
-        edge[:, period[0]] = minimum_image(edge[:, period[0]], period[1])
-    shift = 0.5 * edge  # both ends to the midpoint
-    X[pairs[:, 0]] += shift
-    X[pairs[:, 1]] -= shift
     first = np.full(n_new, -1)
     first[new[::-1]] = np.arange(n_old)[::-1]  # the lowest old index of every new node
+    # every welded node at the mean of the nodes it replaces (an edge's midpoint), unwrapped by the period
+    rel = pl.X - pl.X[first[new]]
+    if period is not None:
+        rel[:, period[0]] = minimum_image(rel[:, period[0]], period[1])
+    move = np.zeros((n_new, 3))
+    np.add.at(move, new, rel)
+    move /= np.bincount(new, minlength=n_new)[:, None]
     keys = [pl.keys[i] for i in first]
     for i in range(n_old):  # a pivot's key wins
         if isinstance(pl.keys[i], tuple) and pl.keys[i][0] in ("O", "Op"):
             keys[new[i]] = pl.keys[i]
-    pl.flat = pl.flat[first] + (X[first] - pl.X[first])  # the flat placement welded alike
-    pl.X, pl.keys = X[first], keys
+    pl.X, pl.flat, pl.keys = pl.X[first] + move, pl.flat[first] + move, keys  # the flat placement alike
     pl.pos = list(pl.X)
     pl.index = {k: int(new[i]) for k, i in pl.index.items()}
     pl.polys = [_drop_repeats(new[np.asarray(p)]) for p in pl.polys]
