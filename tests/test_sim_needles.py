@@ -155,3 +155,21 @@ def test_a_chain_of_needle_edges_welds_into_one_node_at_the_mean():
     np.testing.assert_allclose(pl.X[2], X[2:5].mean(axis=0), atol=ATOL_MM)
     np.testing.assert_allclose(pl.flat, pl.X, atol=ATOL_MM)
     assert [pl.index[("R", (0, 0), 0, j)] for j in range(6)] == [0, 1, 2, 2, 2, 3]
+
+
+@pytest.mark.slow
+def test_the_welded_thin_ap_tube_runs_past_where_its_needles_stopped_it():
+    """The 2 × 4 thin AP tube (``make paper``'s stepping, 16 increments to 8 mm) reaches 8 mm welded.
+    Unwelded it stopped at 4.67 mm: "24 hinge(s) have a wing triangle collapsed onto the axis … the mesh
+    has folded through itself there" (measured 2026-12-25; the 5 × 4 tube at 12.70 mm). About 15 s."""
+    from kiriskin import catalogue
+    from kiriskin.sim.analysis import run_tube
+    from kiriskin.sim.calibration import PETG_NO_PANELS
+    from kiriskin.sim.paper import THIN_JUMP, THIN_SNAP_AFTER
+    from kiriskin.sim.stepping import Stepping
+    from kiriskin.specimen import Tube
+
+    r = run_tube(catalogue.get("AP"), Tube(n_axial=2, n_circ=4), preset=PETG_NO_PANELS,
+                 stepping=Stepping(increments=16).with_(jump=THIN_JUMP, snap_after=THIN_SNAP_AFTER), displacement=8.0)
+    assert r.path.completed, r.path.message
+    assert r.obs.displacement[-1] == pytest.approx(8.0)
