@@ -405,9 +405,8 @@ def _weld_needles(pl: _Placement, period) -> None:
         return
     n_old = len(pl.X)
     new = merge_nodes(n_old, pairs)
-    n_new = int(new.max()) + 1
-    first = np.full(n_new, -1)
-    first[new[::-1]] = np.arange(n_old)[::-1]  # the lowest old index of every new node
+    first = np.unique(new, return_index=True)[1]  # the lowest old index of every new node
+    n_new = len(first)
     # every welded node at the mean of the nodes it replaces (an edge's midpoint), unwrapped by the period
     rel = pl.X - pl.X[first[new]]
     if period is not None:

@@ -60,8 +60,6 @@ def needle_edges(nodes, polygons, *, period: tuple[int, float] | None = None,
     >>> needle_edges(X, [[0, 1, 2, 3, 4]]).tolist()    # the 0.05 mm edge 7 mm from the centre
     [[3, 4]]
     """
-    from kiriskin.sim.model import _polygon_area_centroid
-
     X = np.asarray(nodes, dtype=float)
     if not (np.isfinite(min_angle_deg) and 0 <= min_angle_deg < 60):
         raise bad_value("min_angle_deg", "0 <= min_angle_deg < 60 (degrees)", min_angle_deg)
@@ -78,7 +76,7 @@ def needle_edges(nodes, polygons, *, period: tuple[int, float] | None = None,
         if len(p) <= 3:
             continue
         P = X[p[0]] + wrap(X[p] - X[p[0]])  # a seam polygon unwrapped
-        c = _polygon_area_centroid(P)[1]
+        c = _fan_centre(P)
         a, b = P - c, np.roll(P, -1, axis=0) - c
         cos = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
         for k in np.flatnonzero(cos > cos_min):
@@ -95,21 +93,20 @@ def merge_nodes(n_nodes: int, pairs) -> np.ndarray:
     >>> merge_nodes(5, [[3, 1]]).tolist()
     [0, 1, 2, 1, 3]
     """
-    parent = np.arange(n_nodes)
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
 
-    def root(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
+    e = np.asarray(pairs, np.int64).reshape(-1, 2)
+    graph = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n_nodes, n_nodes))
+    # components are labelled in the order of their lowest node: the lowest index keeps the first label
+    return connected_components(graph, directed=False)[1].astype(np.int64)
 
-    for u, v in np.asarray(pairs, np.int64).reshape(-1, 2):
-        ru, rv = root(int(u)), root(int(v))
-        parent[max(ru, rv)] = min(ru, rv)
-    roots = np.array([root(i) for i in range(n_nodes)], np.int64)
-    kept = roots == np.arange(n_nodes)
-    number = np.cumsum(kept) - 1
-    return number[roots]
+
+def _fan_centre(P: np.ndarray) -> np.ndarray:
+    """The centre of a polygon's fan (its vertices ``P``, unwrapped): its area centroid."""
+    from kiriskin.sim.model import _polygon_area_centroid
+
+    return _polygon_area_centroid(P)[1]
 
 
 @dataclass(frozen=True)
@@ -181,8 +178,6 @@ def subdivide(nodes, polygons, r: int, *, period: tuple[int, float] | None = Non
     centroids. ``period``: ``(axis, length)`` of a pattern periodic along ``axis`` (a tube's
     circumference): positions are interpolated across the seam by minimum image (the module).
     """
-    from kiriskin.sim.model import _polygon_area_centroid
-
     X = np.asarray(nodes, dtype=float)
     if X.ndim != 2 or X.shape[1] != 3:
         raise bad_value("nodes", "an (N, 3) array", X.shape)
@@ -201,7 +196,7 @@ def subdivide(nodes, polygons, r: int, *, period: tuple[int, float] | None = Non
             fans.append((int(p[0]), int(p[1]), int(p[2]), pi))
             continue
         centres[pi] = len(X) + len(cpos)
-        cpos.append(_polygon_area_centroid(X[p[0]] + wrap(X[p] - X[p[0]]))[1])  # seam polygons unwrapped
+        cpos.append(_fan_centre(X[p[0]] + wrap(X[p] - X[p[0]])))  # seam polygons unwrapped
         fans += [(int(centres[pi]), int(p[k]), int(p[(k + 1) % len(p)]), pi) for k in range(len(p))]
     Y = np.concatenate([X, np.array(cpos).reshape(-1, 3)])
     n = len(Y)
