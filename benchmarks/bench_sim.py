@@ -65,6 +65,11 @@ from kiriskin.sim.stepping import Stepping
 from kiriskin.specimen import Tube
 
 
+def _load() -> str:
+    """The machine's load averages over 1, 5 and 15 minutes, as printed beside every timing."""
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
 def _time(f, reps: int) -> tuple[float, float]:
     """Median and best wall time (s) of ``reps`` calls of ``f``."""
     ts = []
@@ -132,7 +137,7 @@ def report_sheets(sizes=(5, 10, 20, 40), reps: int = 7) -> list[dict]:
     """Print the per-iteration table of the Miura sheets (median of ``reps``, ms) and return it."""
     cvx = cvxopt_module()
     print(f"Miura n x n sheets, one Newton iteration, median of {reps} (ms); load average before "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores); "
+          f"{_load()} ({os.cpu_count()} cores); "
           f"cvxopt {cvx.__version__ if cvx is not None else 'not installed (auto = lu)'}")
     print("  split: kernels | assembly (T^T K T) | evaluate (all); then per route: factor | solve |"
           " iteration (best) [factor of an indefinite tangent]; fill = entries of the factors")
@@ -163,7 +168,7 @@ def report_sheets(sizes=(5, 10, 20, 40), reps: int = 7) -> list[dict]:
               f"x{it:.1f} (exponent {_expo(b[route + '_iteration'][0], last[route + '_iteration'][0], last['dofs'] / b['dofs']):.2f}); "
               f"at the largest the factorisation is "
               f"{100 * last[route + '_factor'][0] / last[route + '_iteration'][0]:.0f} % of an iteration")
-    print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"  load average after {_load()}")
     return rows
 
 
@@ -212,7 +217,7 @@ def fold_run(n: int) -> dict:
 
 def report_fold(n: int = 40, reps: int = 3) -> None:
     print(f"Miura fold {n} x {n} (squeeze {FOLD_SQUEEZE}, beta {FOLD['beta']}); load average "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
+          f"{_load()} ({os.cpu_count()} cores)")
     it = fold_first_iteration(n, reps)
     for name in ("pd", "indefinite"):
         if (name, "lu") not in it:
@@ -228,7 +233,7 @@ def report_fold(n: int = 40, reps: int = 3) -> None:
           f"{int(its.max())}), {len(path.jumps)} jumps {list(path.jumps)}, {r['time']:.1f} s; "
           f"max force {path.reaction.max():.5g}, at the end {path.reaction[-1]:.5g}")
     print(f"  iterations per increment: {its.tolist()}")
-    print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"  load average after {_load()}")
 
 
 def report_specimen(design: str = "SN") -> None:
@@ -236,7 +241,7 @@ def report_specimen(design: str = "SN") -> None:
     from kiriskin.sim.calibration import PETG_PANELS, PETG_SPECIMEN
 
     print(f"tube 5 x 4 {design} with panels to 20 mm, specimen defaults vs rigid; load average "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+          f"{_load()}")
     times = {}
     for name, preset in (("specimen", PETG_SPECIMEN), ("rigid", PETG_PANELS)):
         t = time.perf_counter()
@@ -314,7 +319,7 @@ def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full
     earlier methods: the previous stepping (``relax`` after 4 cuts) and the previous mesh (seam
     polygons spread around the tube), with the ratios of their time per mm."""
     print(f"5 x 4 tubes without panels (petg-no-panels), {n_increments} nominal increments to 20 mm, load average "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
+          f"{_load()} ({os.cpu_count()} cores)")
     new, old, old_mesh = "present", "previous stepping", "previous mesh"
     settings = {new: (THIN_STEPPINGS["definite, 2 cuts"], True),
                 old: (THIN_STEPPINGS["previous (relax)"], True),
@@ -342,7 +347,7 @@ def report_thin_tube(baseline_mm: float = 2.0, skip_baseline: bool = False, full
                 for base in (old, old_mesh):
                     print(f"  {design} time per mm to {baseline_mm:g} mm, {base} / present: "
                           f"x{per_mm[base] / per_mm[new]:.2f}")
-    print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"  load average after {_load()}")
 
 
 def report_thin_vs_panels(designs: tuple[str, ...]) -> None:
@@ -354,7 +359,7 @@ def report_thin_vs_panels(designs: tuple[str, ...]) -> None:
     from kiriskin.sim.paper import run_one
 
     print(f"5 x 4 tubes to 20 mm with and without panels (make paper's settings), load average "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
+          f"{_load()} ({os.cpu_count()} cores)")
     with tempfile.TemporaryDirectory() as tmp:
         for design in designs:
             sec = {}
@@ -366,7 +371,7 @@ def report_thin_vs_panels(designs: tuple[str, ...]) -> None:
                       f"({'completed' if m['completed'] else m['message']}), {m['increments']} increments, "
                       f"{m['jumps']} jumps, {m['seconds']:.1f} s")
             print(f"  {design} without / with panels: x{sec[False] / sec[True]:.2f} (target <= 5)")
-    print(f"  load average after {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"  load average after {_load()}")
 
 
 def main(argv=None) -> None:
