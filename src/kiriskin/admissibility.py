@@ -35,7 +35,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from kiriskin.batch import flatten, for_blocks
+from kiriskin.batch import first_true_last, flatten, for_blocks
 from kiriskin.design import Design, design_args, is_design
 from kiriskin.errors import InadmissibleDesignError
 from kiriskin.geometry import CORNERS, HINGES, PANELS, hinge_types
@@ -166,9 +166,9 @@ def classify(family: str, wx=None, wy=None, l=None, lam=None, Lx=1.0, Ly=1.0, *,
     def run(s, e):
         m = margins(family, *f.block(s, e))
         bad = m < -_tol(f.Lx[s:e], f.Ly[s:e], atol)[:, None]
-        any_bad = bad.any(axis=-1)
-        ok[s:e] = ~any_bad
-        code[s:e] = np.where(any_bad, np.argmax(bad, axis=-1), -1)
+        c = first_true_last(bad)
+        code[s:e] = c
+        ok[s:e] = c < 0
 
     for_blocks(f.n, _CHUNK, run)  # cache-sized blocks: several times faster than one call on 10^6
     shape = f.shape

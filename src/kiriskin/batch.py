@@ -53,6 +53,36 @@ def flatten(wx, wy, l, lam, Lx=1.0, Ly=1.0) -> FlatDesigns:  # noqa: E741
                        np.broadcast_to(lam, shape + (4,)).reshape(n, 4), flat[2], flat[3])
 
 
+def min_last(a: np.ndarray) -> np.ndarray:
+    """``np.min(a, axis=-1)`` for a short last axis (the 4 hinges), as a chain of
+    ``np.minimum`` over its columns: NumPy's reduction over a last axis of 4 is about
+    15 times slower. Equal to ``np.min`` (NaN propagates alike).
+
+    >>> a = np.array([[3.0, 1.0, 2.0, 4.0], [0.5, np.nan, 1.0, 2.0]])
+    >>> min_last(a).tolist()[0], bool(np.isnan(min_last(a)[1]))
+    (1.0, True)
+    """
+    a = np.asarray(a)
+    out = a[..., 0]
+    for j in range(1, a.shape[-1]):
+        out = np.minimum(out, a[..., j])
+    return out
+
+
+def first_true_last(bad: np.ndarray) -> np.ndarray:
+    """Index of the first True along the last axis, ``-1`` where there is none
+    (``np.where(bad.any(-1), np.argmax(bad, -1), -1)``), one column at a time, last to first.
+
+    >>> first_true_last(np.array([[False, True, True], [False, False, False]])).tolist()
+    [1, -1]
+    """
+    bad = np.asarray(bad, dtype=bool)
+    code = np.full(bad.shape[:-1], -1, dtype=np.int64)
+    for j in range(bad.shape[-1] - 1, -1, -1):
+        code[bad[..., j]] = j
+    return code
+
+
 def for_blocks(n: int, step: int, func: Callable[[int, int], None], workers: int = 1) -> None:
     """Call ``func(s, e)`` on consecutive blocks of ``step`` of ``range(n)``, on ``workers`` threads."""
     step = max(int(step), 1)

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kiriskin.batch import flatten, for_blocks
+from kiriskin.batch import flatten, for_blocks, min_last
 from kiriskin.design import Design, Designs, design_args, is_design
 
 #: Chunk size (designs) for :func:`max_strain_state`: keeps temporaries in cache.
@@ -175,7 +175,7 @@ def state(theta, wx, wy=None, l=None, lam=None, Lx=1.0, Ly=1.0) -> KinematicStat
 
 def _max_state_block(wx, wy, l, lam, Lx, Ly):  # noqa: E741
     cy, cx = _lever_arms(wx, wy, l, Lx, Ly)
-    tmax = np.min(lam, axis=-1)
+    tmax = min_last(lam)
     positive = cy > 0  # αx > 0
     ts = np.where(positive, np.minimum(np.arctan2(cy, Lx), tmax), np.nan)
     ex, ey = _strains_from_arms(ts, cy, cx, Lx, Ly)

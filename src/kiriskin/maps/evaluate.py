@@ -98,17 +98,24 @@ def kinematic_points(family: str, p: Mapping[str, np.ndarray], Lx: float = 1.0, 
         keep = mechanism[s:e]
         out["mechanism"][s:e] = keep
         out["positive"][s:e] = st.positive
-        out["theta_star"][s:e] = np.where(keep, st.theta_star, np.nan)
-        out["eps_x"][s:e] = np.where(keep, st.eps_x, np.nan)
-        out["eps_y"][s:e] = np.where(keep, st.eps_y, np.nan)
-        nu = np.where(keep & np.isfinite(st.nu), st.nu, np.nan)
-        out["nu"][s:e] = nu
-        h = st.h / scale
-        A = st.A / area
+        out["theta_star"][s:e] = st.theta_star
+        out["eps_x"][s:e] = st.eps_x
+        out["eps_y"][s:e] = st.eps_y
+        out["nu"][s:e] = st.nu
         for i in range(4):
-            out[f"h{i + 1}"][s:e] = np.where(keep, h[:, i], np.nan)
-            out[f"A{i + 1}"][s:e] = np.where(keep, A[:, i], np.nan)
+            np.divide(st.h[:, i], scale[i], out=out[f"h{i + 1}"][s:e])
+            np.divide(st.A[:, i], area, out=out[f"A{i + 1}"][s:e])
+        drop = ~keep
+        nu = out["nu"][s:e]
+        nu[~np.isfinite(nu)] = np.nan  # an infinite ratio (eps_x = 0) is undefined
+        if drop.any():  # no motion where there is no global mechanism: NaN
+            for k in _MOTION:
+                out[k][s:e][drop] = np.nan
     return out
+
+
+#: The variables that describe the motion, NaN where the design has no global mechanism.
+_MOTION = ("theta_star", "eps_x", "eps_y", "nu", "h1", "h2", "h3", "h4", "A1", "A2", "A3", "A4")
 
 
 KINEMATICS = register(Evaluator(

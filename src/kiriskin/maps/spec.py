@@ -471,13 +471,15 @@ class Study:
 
     def block_params(self, block: tuple[slice, ...], coords: Mapping[str, np.ndarray] | None = None
                      ) -> dict[str, np.ndarray]:
-        """Normalised parameter arrays (flat, C order) of every point in ``block``."""
+        """Normalised parameter arrays (flat, C order, read-only) of every point in ``block``;
+        the fixed parameters are one value broadcast over the block (no copy)."""
         coords = self.coords() if coords is None else coords
         base = base_values(self.base)
+        swept = {p for ax in self.axes for p in ax.params}
         if self.sampled:
             (sl,) = block
             n = sl.stop - sl.start
-            out = {p: np.full(n, v) for p, v in base.items()}
+            out = {p: np.broadcast_to(v, (n,)) for p, v in base.items() if p not in swept}
             for ax in self.axes:
                 v = np.ascontiguousarray(coords[ax.name][sl], dtype=float)
                 for p in ax.params:
@@ -485,7 +487,7 @@ class Study:
             return out
         bshape = tuple(s.stop - s.start for s in block)
         n = int(np.prod(bshape, dtype=np.int64))
-        out = {p: np.full(n, v) for p, v in base.items()}
+        out = {p: np.broadcast_to(v, (n,)) for p, v in base.items() if p not in swept}
         for k, (ax, sl) in enumerate(zip(self.axes, block)):
             g = coords[ax.name][sl]
             view = [1] * len(bshape)
