@@ -4,7 +4,8 @@ Runs study (a)'s kinematic map on an N×N grid into a Zarr store:
 
 1. serial (``workers=1``),
 2. local threads (``workers=2``, the default on this machine),
-3. a ``dask.distributed.LocalCluster`` of 2 single-thread worker processes,
+3. a ``dask.distributed.LocalCluster`` of 2 single-thread worker processes
+   (:func:`kiriskin.maps.store.local_cluster`: no ``MALLOC_TRIM_THRESHOLD_`` in the workers),
 
 and reports points/s and the ratios. Then, on the same cluster, the ``"mechanism"``
 evaluator (:mod:`kiriskin.maps.mechanism_eval`) on the paper's Fig. 11(a) sweep
@@ -85,9 +86,10 @@ def main(argv=None) -> int:
         _big(int(args._big_child[0]), args._big_child[1], int(args._big_child[2]))
         return 0
 
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     from kiriskin.maps import presets
+    from kiriskin.maps.store import local_cluster
 
     scratch = Path(args.dir or tempfile.mkdtemp(prefix="kiriskin-bench-"))
     scratch.mkdir(parents=True, exist_ok=True)
@@ -101,8 +103,7 @@ def main(argv=None) -> int:
     mrows: dict[str, list[float]] = {"serial (workers=1)": [], "threads (workers=2)": [],
                                      "dask LocalCluster (2 workers)": []}
     mkw = {"block_points": args.mech_block}
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+    with local_cluster(2, dashboard_address=None) as cluster, Client(cluster) as client:
         _timed(presets.get("study-a", num=50), scratch / "warm2.zarr", scheduler=client)
         rows["dask LocalCluster (2 workers)"] = n / _timed(study, scratch / "d.zarr", scheduler=client)
         if mech is not None:

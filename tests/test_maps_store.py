@@ -99,12 +99,17 @@ def test_sigkill_mid_sweep_then_resume_gives_identical_store(tmp_path):
 
 @pytest.mark.slow
 def test_dask_localcluster_of_two_workers_equals_serial(tmp_path):
-    from dask.distributed import Client, LocalCluster
+    import dask
+    from dask.distributed import Client
 
     study = presets.get("study-d", num=41).with_(derived=(("r", "h2 / h4"),))
     serial = store.run(study, workers=1, block_points=100, progress=False)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+    # Dask's nanny would set the trim threshold in its workers; kiriskin's cluster drops it
+    assert dask.config.get(store.MALLOC_TRIM_KEY, None) is not None
+    with store.local_cluster(2, dashboard_address=None) as cluster, Client(cluster) as client:
+        env = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+        assert list(env.values()) == [None, None]
+        assert dask.config.get(store.MALLOC_TRIM_KEY, None) is not None  # the setting restored
         mem = store.run(study, scheduler=client, block_points=100, progress=False)
         z = store.run(study, tmp_path / "d.zarr", scheduler=cluster.scheduler_address, block_points=100,
                       progress=False)

@@ -15,6 +15,7 @@ import pytest
 pytest.importorskip("xarray")
 pytest.importorskip("filelock")
 
+from kiriskin.maps import evaluate as ev  # noqa: E402
 from kiriskin.maps import presets, store  # noqa: E402
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
@@ -108,6 +109,32 @@ def test_resume_recomputes_blocks_that_fail_their_digest(tmp_path):
     ds = store.run(s, path, workers=1, on_block=seen.append)
     assert seen == [1]
     np.testing.assert_array_equal(ds["A2"].values, ref["A2"].values)
+
+
+def test_stores_written_with_blake2b_digests_are_checked_with_blake2b(tmp_path):
+    """A store of the kiriskin before the CRC (BLAKE2b digests, no ``algorithm`` attribute) resumes
+    without recomputing its sound blocks, and a damaged block is still found."""
+    import zarr
+
+    s = presets.get("study-b").with_resolution(9)
+    path = tmp_path / "s.zarr"
+    store.run(s, path, workers=1, block_points=20)
+    g = zarr.open_group(str(path), mode="r+", use_consolidated=False)
+    assert g[store.DIGEST].attrs["algorithm"] == "crc32"
+    blocks = s.blocks(20)
+    names = sorted(ev.variables(s))
+    old = [store.block_digest({n: g[n][b] for n in names}, algorithm="blake2b") for b in blocks]
+    new = [store.block_digest({n: g[n][b] for n in names}) for b in blocks]
+    assert all(o != c for o, c in zip(old, new))  # the two digests differ, so the test can tell them apart
+    g[store.DIGEST][:] = np.array(old, dtype=np.uint64)
+    del g[store.DIGEST].attrs["algorithm"]
+    done = store.done_blocks(path)
+    assert not store.verify_blocks(s, path, 20, done).any()
+    g["h1"][blocks[2]] = np.zeros(g["h1"][blocks[2]].shape)
+    assert store.verify_blocks(s, path, 20, done).tolist() == [i == 2 for i in range(len(blocks))]
+    seen = []
+    store.run(s, path, workers=1, on_block=seen.append)
+    assert seen == [2]
 
 
 def test_killed_run_leftovers_are_removed_and_live_ones_kept(tmp_path):

@@ -29,9 +29,11 @@ of that target takes, :func:`kiriskin.fileio.target_lock`); a second run on the
 same target is refused at once with a message naming the target, or, with
 ``wait=True`` (``kiriskin map --wait``), queues behind the first. While holding the
 lock a run removes the temporaries of killed runs of the same target. Each finished
-block also records a digest of its values (``_digest``); a resumed run recomputes
-every block whose stored values no longer match its digest instead of trusting its
-done mark.
+block also records a digest of its values (``_digest``, a CRC-32 of the block's bytes, the
+check of zip and PNG: any change of up to 32 consecutive bits is found, any other with
+probability 1 − 2⁻³²); a resumed run recomputes every block whose stored values no longer
+match its digest instead of trusting its done mark. Stores written before the CRC carry
+BLAKE2b digests, and are checked with that (the ``algorithm`` attribute of ``_digest``).
 
 The Dataset: one dimension per axis (named after the first member of a tie), or a
 ``sample`` dimension for sampled studies; coordinates in the paper's normalised units;
@@ -69,6 +71,9 @@ log = logging.getLogger(__name__)
 DEFAULT_BLOCK_POINTS = ev.DEFAULT_BLOCK_POINTS
 DONE = "_done"
 DIGEST = "_digest"
+#: The digest of new stores (``"crc32"``, about 6 times faster than ``"blake2b"``, which stores
+#: without an ``algorithm`` attribute on their ``_digest`` array were written with).
+DIGEST_ALGORITHM = "crc32"
 
 
 class StoreError(KiriskinError):
@@ -169,23 +174,45 @@ def _zarr_arrays(path: str, names: tuple[str, ...]):
     return {n: zarr.open_array(store=path, path=n, mode="r+") for n in names + extra}
 
 
-def block_digest(values: dict[str, np.ndarray], dtypes: dict[str, np.dtype] | None = None) -> int:
-    """64-bit digest of one block's values (variables in name order, NaNs made canonical).
+def block_digest(values: dict[str, np.ndarray], dtypes: dict[str, np.dtype] | None = None,
+                 algorithm: str = DIGEST_ALGORITHM) -> int:
+    """Digest of one block's values (variables in name order, NaNs made canonical):
+    ``"crc32"`` (32 bits) or ``"blake2b"`` (64 bits, stores written before the CRC).
 
     >>> a = {"x": np.array([1.0, np.nan])}
     >>> block_digest(a) == block_digest({"x": np.array([1.0, -np.nan])})
     True
+    >>> block_digest(a) == block_digest({"x": np.array([1.0, 2.0])})
+    False
     """
-    import hashlib
+    if algorithm == "crc32":
+        import zlib
 
-    h = hashlib.blake2b(digest_size=8)
+        crc = 0
+
+        def update(b):
+            nonlocal crc
+            crc = zlib.crc32(b, crc)
+    elif algorithm == "blake2b":
+        import hashlib
+
+        h = hashlib.blake2b(digest_size=8)
+        update = h.update
+    else:
+        raise KiriskinError(f"algorithm must satisfy 'crc32 or blake2b', got {algorithm!r}")
     for name in sorted(values):
-        v = np.asarray(values[name], dtype=None if dtypes is None else dtypes[name])
+        v = np.ascontiguousarray(values[name], dtype=None if dtypes is None else dtypes[name])
         if v.dtype.kind in "fc":
-            v = np.where(np.isnan(v), np.nan, v)
-        h.update(name.encode())
-        h.update(np.ascontiguousarray(v).tobytes())
-    return int.from_bytes(h.digest(), "little")
+            nan = np.isnan(v)
+            if nan.any():  # one NaN bit pattern (a copy only then)
+                v = np.where(nan, np.nan, v)
+        update(name.encode())
+        update(v.reshape(-1).view(np.uint8))  # the buffer, not a copy of it
+    return crc if algorithm == "crc32" else int.from_bytes(h.digest(), "little")
+
+
+def _digest_algorithm(digests) -> str:
+    return digests.attrs.get("algorithm", "blake2b")
 
 
 def _block_task(study_json: str, block_points: int, index: int, store: str | None):
@@ -199,7 +226,7 @@ def _block_task(study_json: str, block_points: int, index: int, store: str | Non
     for name, value in res.items():
         arrs[name][block] = value
     if DIGEST in arrs:  # stores made before digests existed have none
-        arrs[DIGEST][index] = block_digest(res, {k: arrs[k].dtype for k in res})
+        arrs[DIGEST][index] = block_digest(res, {k: arrs[k].dtype for k in res}, _digest_algorithm(arrs[DIGEST]))
     arrs[DONE][index] = 1
     return index, None
 
@@ -238,7 +265,8 @@ def _create_store(study: Study, path: Path, block_points: int) -> None:
         g.create_array(DONE, shape=(n_blocks,), chunks=(1,), dtype="uint8", fill_value=0, dimension_names=("_block",),
                        attributes={"long_name": "block finished (1) or not (0)", "units": "1"})
         g.create_array(DIGEST, shape=(n_blocks,), chunks=(1,), dtype="uint64", fill_value=0, dimension_names=("_block",),
-                       attributes={"long_name": "64-bit digest of each finished block's data", "units": "1"})
+                       attributes={"long_name": "digest of each finished block's data", "units": "1",
+                                   "algorithm": DIGEST_ALGORITHM})
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message="Consolidated metadata", category=UserWarning)
             zarr.consolidate_metadata(tmp)  # the consolidated metadata lists _done and _digest too
@@ -275,6 +303,7 @@ def verify_blocks(study: Study, path: Path, block_points: int, done: np.ndarray)
     g = zarr.open_group(str(path), mode="r", use_consolidated=False)
     if DIGEST not in g:
         return np.zeros_like(done)
+    algorithm = _digest_algorithm(g[DIGEST])
     digests = g[DIGEST][:]
     names = sorted(ev.variables(study))
     arrs = {n: g[n] for n in names}
@@ -282,7 +311,7 @@ def verify_blocks(study: Study, path: Path, block_points: int, done: np.ndarray)
     bad = np.zeros_like(done)
     for i in np.flatnonzero(done):
         vals = {n: arrs[n][blocks[i]] for n in names}
-        bad[i] = block_digest(vals) != int(digests[i])
+        bad[i] = block_digest(vals, algorithm=algorithm) != int(digests[i])
     return bad
 
 
@@ -438,6 +467,25 @@ def _client_for(scheduler):
     return scheduler, False  # a Client
 
 
+#: The Dask setting kiriskin's own clusters drop: the nanny sets ``MALLOC_TRIM_THRESHOLD_`` in
+#: its workers' environment (to give memory back to the system sooner), and an explicit trim
+#: threshold also fixes glibc's mmap threshold at 128 KiB, so every temporary of a cache-sized
+#: block is mapped and unmapped afresh: the kinematic kernels run about 3.5 times slower in such
+#: a worker (measured: ``docs/notes/2026-12-25-map-speed.md``).
+MALLOC_TRIM_KEY = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
+
+
+def local_cluster(workers: int, **kw):
+    """A Dask ``LocalCluster`` of ``workers`` single-thread processes whose workers keep glibc's
+    default allocator settings (no ``MALLOC_TRIM_THRESHOLD_``, :data:`MALLOC_TRIM_KEY`); ``kw``
+    go to ``LocalCluster``."""
+    import dask
+    from dask.distributed import LocalCluster
+
+    with dask.config.set({MALLOC_TRIM_KEY: None}):
+        return LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, **kw)
+
+
 @contextlib.contextmanager
 def local_scheduler(scheduler, workers: int):
     """``scheduler`` as :func:`run_tasks` takes it; ``"local"``: the address of a Dask ``LocalCluster``
@@ -446,13 +494,10 @@ def local_scheduler(scheduler, workers: int):
     if not (isinstance(scheduler, str) and scheduler == "local"):
         yield scheduler
         return
-    from dask.distributed import LocalCluster
-
     quiet = logging.getLogger("distributed")
     level = quiet.level
     quiet.setLevel(logging.WARNING)  # its start and stop are no news to the user
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           silence_logs=logging.WARNING)
+    cluster = local_cluster(workers, dashboard_address=":0", silence_logs=logging.WARNING)
     try:
         yield cluster.scheduler_address
     finally:
