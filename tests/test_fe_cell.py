@@ -214,12 +214,14 @@ def test_dummy_nodes_carry_the_force_of_a_periodic_plate(ccx, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["SN", "SP"])
+@pytest.mark.parametrize("name", ["SN", "SP", "AN", "AP"])
 def test_ideal_fold_cell_follows_the_closed_form_to_08_theta_star(ccx, name):
     """Perfect hinges (coincident nodes tied in translation), seeded with the kinematic mode,
-    panels held at z = 0: with free panels a zero-stiffness cell has other zero-energy paths
-    (free SP panels tilt 15°, docs/fe.md) and the free SN run takes minutes; the free-panel
-    ν = -1 check is the crease test below."""
+    panels held at z = 0: the one mechanism of the planar truss (m = 1) and of the planar ideal-fold
+    bar-and-hinge cell (tests/test_sim_modes.py) is the path the shell follows, for all four designs.
+    With free panels the ideal-fold cell has four more zero-energy modes, out of plane, for all four
+    (kiriskin.sim.modes), so the shell may leave the closed form at no cost (free SP panels tilt 15°,
+    docs/fe.md) and the free SN run takes minutes; the free-panel ν = -1 check is the crease test below."""
     d = catalogue.get(name)
     te = default_theta_end(d, 0.8)
     r = fe.run(Specimen(d, Cell()), Stretch(theta_end=te), shell=Shell(ideal_folds=True, mesh_size=COARSE),
