@@ -183,6 +183,31 @@ def test_equal_peak_counts_are_not_more_peaks_either_way():
     assert rows[5].verdict == "reproduced"
 
 
+def _four_tubes(events: dict) -> dict:
+    """Tube numbers of SN, SP, AN, AP with these slip event counts over 10 mm of travel."""
+    return {n: {"up": 1.0, "down": 1.0, "anisotropy": 1.0, "events": e, "events_per_mm": e / 10.0}
+            for n, e in events.items()}
+
+
+@pytest.mark.parametrize("events, verdict", [
+    (dict(SN=0, SP=0, AN=0, AP=0), "not testable"),    # no stick-slip at all: nothing slips more
+    (dict(SN=3, SP=0, AN=4, AP=1), "not testable"),    # the auxetic tubes slip more, too rarely to tell
+    (dict(SN=12, SP=2, AN=9, AP=0), "reproduced"),
+    (dict(SN=0, SP=8, AN=9, AP=0), "contradicted"),    # SP slips more, often enough
+    (dict(SN=2, SP=2, AN=9, AP=0), "not testable"),    # SN = SP with 2 events each: no rate either way
+    (dict(SN=6, SP=6, AN=9, AP=0), "contradicted"),    # equal, and often enough: not "much more frequent"
+    (dict(SN=0, SP=3, AN=1, AP=20), "contradicted"),   # AP slips more, often enough; SP's pair undecided
+])
+def test_stick_slip_frequency_needs_events_in_the_tube_called_more_frequent(events, verdict):
+    from kiriskin.friction.findings import MIN_EVENTS, score
+
+    assert MIN_EVENTS == 5  # the cases above are written for it
+    row = {r.number: r for r in score(None, _four_tubes(events))}[1]
+    assert row.verdict == verdict, row.evidence
+    if verdict == "not testable":
+        assert "too few events to compare rates" in row.evidence
+
+
 def _crawl_doc(same_catalogue: bool) -> dict:
     """A small ``locomotion/crawl.json`` as the locomotion step writes it (two designs, three media)."""
     media = {"foam_load": {"label": "foam, own weight (basis load)"}, "foam_gap": {"label": "foam, fixed gap"},

@@ -9,8 +9,10 @@ criteria are fixed here, before any result is looked at:
 
 1. *Stick–slip much more frequent for the auxetic SN, AN than for SP, AP*: slip events per mm of
    travel (the simulator's, both strokes) of SN above SP's and of AN above AP's. Needs the four tubes,
-   and at least :data:`MIN_EVENTS` events in the auxetic tube of each pair (fewer cannot tell one rate
-   from another: the finding is then not testable on that drag).
+   and at least :data:`MIN_EVENTS` events in the tube of each pair that the comparison calls the more
+   frequent: the auxetic one for "reproduced", the other for "contradicted" (fewer cannot tell one
+   rate from another, and drags without stick–slip cannot tell which design slips more: the finding
+   is then not testable on those drags).
 2. *Larger mean force for the auxetic tubes*: the mean |force| of both strokes' steady parts of SN
    above SP's and of AN above AP's. Needs the four tubes (the strip has no bulge).
 3. *SN and SP comparable up and down*: both anisotropies within :data:`COMPARABLE` of 1. On the
@@ -116,15 +118,25 @@ def score(strip=None, tubes: dict | None = None) -> list[Finding]:
     # 1 and 2: the four tubes
     if have("SN", "SP", "AN", "AP"):
         ev = {n: tubes[n]["events_per_mm"] for n in ("SN", "SP", "AN", "AP")}
-        counts = {n: tubes[n].get("events") for n in ("SN", "AN")}
-        ok = ev["SN"] > ev["SP"] and ev["AN"] > ev["AP"]
         text = "slip events per mm: " + ", ".join(f"{n} {_fmt(v)}" for n, v in ev.items())
-        few = [n for n, c in counts.items() if c is not None and c < MIN_EVENTS]
-        if ok and few:
-            rows.append(Finding(1, FINDINGS[0], "not testable", text + f"; {', '.join(few)} slipped fewer than "
-                                f"{MIN_EVENTS} times: too few events to compare rates", "tubes"))
+        verdicts, few = [], []
+        for aux, other in (("SN", "SP"), ("AN", "AP")):
+            more = aux if ev[aux] > ev[other] else other  # the tube the comparison calls the more frequent
+            count = tubes[more].get("events")
+            if count is not None and count < MIN_EVENTS:
+                verdicts.append("not testable")
+                few.append(f"{aux}/{other}")
+            else:
+                verdicts.append("reproduced" if more == aux else "contradicted")
+        if "contradicted" in verdicts:
+            verdict = "contradicted"
+        elif few:
+            verdict = "not testable"
+            text += (f"; {' and '.join(few)}: fewer than {MIN_EVENTS} slip events in the tube that slips more "
+                     f"(in each, where they tie): too few events to compare rates")
         else:
-            rows.append(Finding(1, FINDINGS[0], "reproduced" if ok else "contradicted", text, "tubes"))
+            verdict = "reproduced"
+        rows.append(Finding(1, FINDINGS[0], verdict, text, "tubes"))
         mean = {n: 0.5 * (tubes[n]["up"] + tubes[n]["down"]) for n in ("SN", "SP", "AN", "AP")}
         ok = mean["SN"] > mean["SP"] and mean["AN"] > mean["AP"]
         rows.append(Finding(2, FINDINGS[1], "reproduced" if ok else "contradicted",
