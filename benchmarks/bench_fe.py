@@ -26,6 +26,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 def main(argv=None) -> int:
     from kiriskin import catalogue, fe, sim
     from kiriskin.fe.pieces import CREASE_WIDTH, MESH_SIZE
+    from kiriskin.sim.stepping import ANALYSIS
     from kiriskin.specimen import Cell, Pull, Specimen, Stretch, Tube
 
     p = argparse.ArgumentParser()
@@ -59,10 +60,10 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     if a.tube:
         reach = float(shell.obs.displacement[-1])
-        bar = sim.run(spec, Pull(reach), n_increments=a.increments)
+        bar = sim.run(spec, Pull(reach), stepping=ANALYSIS.with_(increments=a.increments))
     else:
         reach = float(shell.obs.eps_x[-1])
-        bar = sim.run(spec, Stretch(eps_end=reach), n_increments=a.increments)
+        bar = sim.run(spec, Stretch(eps_end=reach), stepping=ANALYSIS.with_(increments=a.increments))
     t_bar = time.perf_counter() - t0
     mdl = shell.cell.model
     what = f"{n} x {m} tube" if a.tube else "cell"

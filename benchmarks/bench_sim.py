@@ -271,7 +271,7 @@ def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: in
     nominal increments to 20 mm (proportionally fewer to less). ``seam=False``: the plate mesh as it
     was before seam polygons were meshed across the tube's seam (``subdivide`` without ``period``:
     their nodes spread around the tube, 380 bars crossing it), the baseline of the fix."""
-    from kiriskin.sim import analysis, kirigami
+    from kiriskin.sim import kirigami
     from kiriskin.sim.calibration import PETG_NO_PANELS
     from kiriskin.sim.jaggedness import force_drops
 
@@ -289,20 +289,19 @@ def thin_tube_run(displacement: float, *, give_up: bool = True, n_increments: in
             return f(*a, **k)
         return g
 
-    orig = analysis.solve_newton
     mesh0 = kirigami.subdivide_polygons
     if not seam:
         kirigami.subdivide_polygons = lambda X, polys, r, **kw: mesh0(X, polys, r)
     Problem.evaluate, CholeskyPattern.factor = counted("evaluate", ev0), counted("cholesky", ch0)
     SymmetricLU.__init__, newton.lu_pivots_positive = counted("lu", lu0), counted("inertia", in0)
-    analysis.solve_newton = lambda *a, **k: orig(*a, **{**k, "give_up": give_up})
     try:
         t = time.perf_counter()
-        r = run_tube(catalogue.get(design), Tube(n_axial=5, n_circ=4), preset=PETG_NO_PANELS, stepping=Stepping(increments=max(1, round(n_increments * min(displacement, 20.0) / 20.0)), jump=jump, snap_after=snap_after), displacement=displacement)
+        r = run_tube(catalogue.get(design), Tube(n_axial=5, n_circ=4), preset=PETG_NO_PANELS, stepping=Stepping(increments=max(1, round(n_increments * min(displacement, 20.0) / 20.0)), jump=jump,
+                                                                   snap_after=snap_after, give_up=give_up),
+                     displacement=displacement)
         dt = time.perf_counter() - t
     finally:
         Problem.evaluate, CholeskyPattern.factor, SymmetricLU.__init__, newton.lu_pivots_positive = ev0, ch0, lu0, in0
-        analysis.solve_newton = orig
         kirigami.subdivide_polygons = mesh0
     o = r.obs
     return dict(time=dt, reached=float(o.displacement[-1]), completed=r.path.completed, message=r.path.message,
