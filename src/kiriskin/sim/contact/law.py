@@ -348,7 +348,8 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
         return ContactResponse(g, active, slip, f, fN, ft, pres, tnorm, np.zeros((0, 3, 3)) if tangent else None,
                                normal, None, clearance)
     xa = x[ia]
-    _, G, H = surf.gap(xa, off)
+    flat = isinstance(surf, Plane)  # a plane's gap has no curvature: H = 0, and every term with it vanishes
+    _, G, H = surf.gap(xa, off, hessian=not flat)
     kt = setup.kt[ia]
     pn = pn_all[ia]
     # ∂p_n/∂(-g): the penalty, or the foam's slope A σ'(δ/t)/t at the active nodes
@@ -373,12 +374,17 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     pres[ia], tnorm[ia], slip[ia] = p, tn, sl
     if tangent:
         I3 = np.eye(3)
-        dfN = -kap[:, None, None] * G[:, :, None] * G[:, None, :] + pn[:, None, None] * H
-        dp = -(kap * Gn)[:, None] * G + pn[:, None] * np.einsum("nij,nj->ni", H, nu)
         P = I3 - nu[:, :, None] * nu[:, None, :]
-        Dnu = np.einsum("nij,njk->nik", P, H) / Gn[:, None, None]
-        rDnu = np.einsum("ni,nij->nj", r, Dnu)
-        dtt = -kt[:, None, None] * (P - nu[:, :, None] * rDnu[:, None, :] - nr[:, None, None] * Dnu)
+        if flat:  # the terms below without their H parts (each of those is an exact zero on a plane)
+            dfN = -kap[:, None, None] * G[:, :, None] * G[:, None, :]
+            dp = -(kap * Gn)[:, None] * G
+            dtt = -kt[:, None, None] * P
+        else:
+            dfN = -kap[:, None, None] * G[:, :, None] * G[:, None, :] + pn[:, None, None] * H
+            dp = -(kap * Gn)[:, None] * G + pn[:, None] * np.einsum("nij,nj->ni", H, nu)
+            Dnu = np.einsum("nij,njk->nik", P, H) / Gn[:, None, None]
+            rDnu = np.einsum("ni,nij->nj", r, Dnu)
+            dtt = -kt[:, None, None] * (P - nu[:, :, None] * rDnu[:, None, :] - nr[:, None, None] * Dnu)
         safe = np.where(tn > 0, tn, 1.0)
         dts = c.mu_kinetic * (d[:, :, None] * dp[:, None, :]
                               + (p / safe)[:, None, None] * np.einsum(
