@@ -15,8 +15,8 @@ from kiriskin.sim.modes import GAP, ideal_fold_cell, zero_energy_modes
 
 DESIGNS = ("SN", "SP", "AN", "AP")
 #: Relative singular value below which a direction counts as absent (the rank of the modes' panel
-#: z-motions): the modes are eigenvectors at a small but finite fold stiffness, which mixes the
-#: planar mode with the others by about 1e-5 (measured: 1.7e-5 for SN against 0.87-1.0).
+#: z-motions): the modes are a basis of a round-off null space, whose planar direction keeps a z-part
+#: of 4e-8 to 2e-6 against 0.78-1.0 for the other four (measured for the four designs at 0.2, 0.5).
 RANK_RTOL = 1e-3
 #: The closed-form rate lies in the planar mode to this (1 - |cos|).
 RATE_TOL = 1e-4
