@@ -108,7 +108,7 @@ def test_dask_localcluster_of_two_workers_equals_serial(tmp_path):
     assert dask.config.get(store.MALLOC_TRIM_KEY, None) is not None
     with store.local_cluster(2, dashboard_address=None) as cluster, Client(cluster) as client:
         env = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
-        assert list(env.values()) == [None, None]
+        assert list(env.values()) == [None, None] and store.warn_trimmed_workers(client) == []
         assert dask.config.get(store.MALLOC_TRIM_KEY, None) is not None  # the setting restored
         mem = store.run(study, scheduler=client, block_points=100, progress=False)
         z = store.run(study, tmp_path / "d.zarr", scheduler=cluster.scheduler_address, block_points=100,
@@ -117,6 +117,18 @@ def test_dask_localcluster_of_two_workers_equals_serial(tmp_path):
     xr.testing.assert_identical(mem, serial)
     xr.testing.assert_identical(z.load().drop_attrs(), serial.drop_attrs())
     assert z.attrs["study"] == serial.attrs["study"]
+
+
+@pytest.mark.slow
+def test_workers_with_dasks_trim_threshold_are_named(caplog):
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        with caplog.at_level("WARNING", logger="kiriskin.maps.store"):
+            slow = store.warn_trimmed_workers(client)
+    assert len(slow) == 1
+    assert "1 of 1 Dask workers run with MALLOC_TRIM_THRESHOLD_ set" in caplog.text
 
 
 def test_memory_is_bounded_by_block_size(tmp_path):

@@ -486,6 +486,25 @@ def local_cluster(workers: int, **kw):
         return LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, **kw)
 
 
+def warn_trimmed_workers(client) -> list[str]:
+    """Warn (once per call) when workers of ``client`` run with ``MALLOC_TRIM_THRESHOLD_`` set, as
+    Dask's nanny sets it (:data:`MALLOC_TRIM_KEY`); returns their addresses."""
+    try:
+        env = client.run(_trim_threshold)
+    except Exception:  # noqa: BLE001 - a cluster that cannot run a probe just gets no advice
+        return []
+    slow = sorted(w for w, v in env.items() if v is not None)
+    if slow:
+        log.warning("%d of %d Dask workers run with MALLOC_TRIM_THRESHOLD_ set (Dask's nanny sets it), which "
+                    "slows the kinematic kernels several times; start them with 'dask worker --no-nanny' or "
+                    "the Dask setting %s: null (docs/maps.md)", len(slow), len(env), MALLOC_TRIM_KEY)
+    return slow
+
+
+def _trim_threshold():
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+
 @contextlib.contextmanager
 def local_scheduler(scheduler, workers: int):
     """``scheduler`` as :func:`run_tasks` takes it; ``"local"``: the address of a Dask ``LocalCluster``
@@ -564,6 +583,8 @@ def run(study: Study, store: str | Path | None = None, *, scheduler=None, worker
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     client, own_client = _client_for(scheduler)
     try:
+        if client is not None:
+            warn_trimmed_workers(client)
         if store is None:
             return _run_memory(study, int(block_points), workers, client, progress, on_block)
         with target_lock(store, wait=wait):
