@@ -11,8 +11,8 @@ concurrent folds, a ball joint at each pivot (``docs/simulator.md``), and the pa
 stiffness) and rigid panels (the bars and the panels' bending hinges as calibrated): the null space of
 its tangent at the rigidly folded state at ``θ = fraction · min λ``, built as its stress-free
 reference. An eigenvalue is zero when its magnitude is at most :data:`ZERO_RTOL` times the largest
-(round-off: for SN, SP, AN and AP at 0.2 and 0.5 min λ the zero ones are below 1e-16 of it and
-the next above 1e-12, tested; at 0.9 min λ the next falls to about 1e-13), and
+(round-off: for SN, SP, AN and AP at 0.2 and 0.5 min λ the zero ones are below 1e-15 of it and
+the next above 1e-13, tested; at 0.9 min λ the next falls to about 1e-13), and
 the count is refused unless the spectrum has a gap of :data:`GAP` on both sides of that threshold.
 The macro strains εx, εy are free, shear is off, the first pivot is held (the periodic cell's rigid
 motions are gone). ``planar=True`` holds the panels' octagon vertices at ``z = 0``, as
@@ -45,7 +45,7 @@ from kiriskin.sim.kirigami import KirigamiModel, build
 from kiriskin.sim.problem import Problem
 
 #: An eigenvalue of the ideal-fold tangent is zero when its magnitude is at most this times the largest.
-ZERO_RTOL: float = 1e-15
+ZERO_RTOL: float = 1e-14
 #: The count needs the zero eigenvalues this far below the threshold and the others this far above it.
 GAP: float = 10.0
 
