@@ -120,15 +120,23 @@ def test_dask_localcluster_of_two_workers_equals_serial(tmp_path):
 
 
 @pytest.mark.slow
-def test_workers_with_dasks_trim_threshold_are_named(caplog):
+def test_workers_with_dasks_trim_threshold_are_named(caplog, monkeypatch):
     from dask.distributed import Client, LocalCluster
 
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)  # the nanny writes it here: undone after
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
         with caplog.at_level("WARNING", logger="kiriskin.maps.store"):
             slow = store.warn_trimmed_workers(client)
     assert len(slow) == 1
     assert "1 of 1 Dask workers run with MALLOC_TRIM_THRESHOLD_ set" in caplog.text
+    # the plain cluster left the variable in this process's environment; kiriskin's keeps it out
+    import os
+
+    assert os.environ.get("MALLOC_TRIM_THRESHOLD_") == "65536"
+    with store.local_cluster(1, dashboard_address=None) as cluster, Client(cluster) as client:
+        assert store.warn_trimmed_workers(client) == []
+    assert os.environ.get("MALLOC_TRIM_THRESHOLD_") == "65536"  # restored
 
 
 def test_memory_is_bounded_by_block_size(tmp_path):

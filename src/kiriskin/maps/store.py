@@ -478,12 +478,21 @@ MALLOC_TRIM_KEY = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
 def local_cluster(workers: int, **kw):
     """A Dask ``LocalCluster`` of ``workers`` single-thread processes whose workers keep glibc's
     default allocator settings (no ``MALLOC_TRIM_THRESHOLD_``, :data:`MALLOC_TRIM_KEY`); ``kw``
-    go to ``LocalCluster``."""
+    go to ``LocalCluster``.
+
+    The variable is also kept out of the workers' inherited environment while they start: a nanny
+    writes it into its own process's ``os.environ``, so after any plain ``LocalCluster`` of this
+    process every later worker would inherit it (restored afterwards)."""
     import dask
     from dask.distributed import LocalCluster
 
-    with dask.config.set({MALLOC_TRIM_KEY: None}):
-        return LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, **kw)
+    saved = os.environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    try:
+        with dask.config.set({MALLOC_TRIM_KEY: None}):
+            return LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, **kw)
+    finally:
+        if saved is not None:
+            os.environ["MALLOC_TRIM_THRESHOLD_"] = saved
 
 
 def warn_trimmed_workers(client) -> list[str]:
