@@ -154,12 +154,7 @@ def run_cell(design: Design, *, preset: Preset = PETG_PANELS, stepping: Stepping
         theta_end = DEFAULT_THETA_FRACTION * float(s_max.theta_star)
     eps_end = stretch_strain(design, eps_end, theta_end)
     a1 = float(np.linalg.norm(km.lattice[0]))
-    base = km.bcs
-    if planar:
-        # the support of the first pivot already fixes its z
-        slaves = np.concatenate([b.slaves for b in base if isinstance(b, B.Periodic)] + [[]])
-        keep = np.setdiff1d(np.unique(km.octagons), np.append(slaves, km.hinge_nodes[0, 0]))
-        base = base + (B.Support(keep, "z"),)
+    base = km.bcs + ((planar_cell_support(km),) if planar else ())
     if control == "displacement":
         problem = Problem.build(km.model, base + (B.MacroStrain("xx", 1.0),))
         cb = _streamer(km, problem, on_increment, lambda p: p.reaction / a1,
@@ -187,6 +182,14 @@ def run_cell(design: Design, *, preset: Preset = PETG_PANELS, stepping: Stepping
         force = path.lam.copy()
     disp = path.z[:, problem.dofs.macro_index("xx")] * a1
     return Result(km, problem, path, observe(km, problem, path, force=force, displacement=disp), control)
+
+
+def planar_cell_support(km: KirigamiModel) -> B.Support:
+    """The support that holds a periodic cell's octagon vertices at ``z = 0`` (its panels taped flat):
+    the masters only (the periodic images follow them), the first pivot left out (its support
+    already fixes its z)."""
+    slaves = np.concatenate([b.slaves for b in km.bcs if isinstance(b, B.Periodic)] + [[]])
+    return B.Support(np.setdiff1d(np.unique(km.octagons), np.append(slaves, km.hinge_nodes[0, 0])), "z")
 
 
 def _initial_response(problem: Problem):

@@ -38,7 +38,7 @@ import numpy as np
 
 from kiriskin.design import Design
 from kiriskin.errors import AnalysisError, bad_value
-from kiriskin.sim import bc as B
+from kiriskin.sim.analysis import planar_cell_support
 from kiriskin.sim.calibration import PETG_PANELS, Preset
 from kiriskin.sim.imperfection import Shape
 from kiriskin.sim.kirigami import KirigamiModel, build
@@ -81,12 +81,7 @@ def ideal_fold_cell(design: Design, theta_fraction: float, *, planar: bool, fold
     ``θ = theta_fraction · min λ``, every fold line at ``fold_k`` (the ridges too), εx and εy free."""
     pre = preset.with_(fold_k=float(fold_k), ridge_ratio=1.0)
     km = build(design, "cell", preset=pre, shape=Shape(imperfection=float(theta_fraction), seed="mechanism"))
-    bcs = km.bcs
-    if planar:  # the octagon vertices at z = 0 (the first pivot's z is held already), as run_cell does
-        slaves = np.concatenate([b.slaves for b in bcs if isinstance(b, B.Periodic)] + [[]])
-        keep = np.setdiff1d(np.unique(km.octagons), np.append(slaves, km.hinge_nodes[0, 0]))
-        bcs = bcs + (B.Support(keep, "z"),)
-    return km, Problem.build(km.model, bcs)
+    return km, Problem.build(km.model, km.bcs + ((planar_cell_support(km),) if planar else ()))
 
 
 def _tangent(problem: Problem) -> np.ndarray:
