@@ -41,7 +41,7 @@ def run(args) -> int:
     designs = load(args.design)
     for k, d in enumerate(designs):
         v = design_verdict(d, boundary=args.boundary)
-        modes = _modes_3d(d, args.boundary) if args.three_d else None
+        modes = _modes_3d(d, v) if args.three_d else None
         if args.json:
             out = v.to_json()
             if args.three_d:
@@ -69,12 +69,12 @@ def run(args) -> int:
     return 0
 
 
-def _modes_3d(design, boundary: str) -> dict | None:
-    """The zero-energy mode counts of ``--3d`` (None where they are not counted)."""
-    from kiriskin.mechanism.design import is_admissible
+def _modes_3d(design, verdict) -> dict | None:
+    """The zero-energy mode counts of ``--3d`` beside the truss's ``verdict`` (None where they are not
+    counted)."""
     from kiriskin.sim.modes import zero_energy_modes
 
-    if boundary != "periodic" or not design.has_global_mechanism or not is_admissible(design):
+    if verdict.boundary != "periodic" or verdict.verdict == "inadmissible" or not design.has_global_mechanism:
         return None
     planar = zero_energy_modes(design, planar=True)
     free = zero_energy_modes(design, planar=False)

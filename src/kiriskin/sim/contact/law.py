@@ -375,16 +375,16 @@ def respond(setup: ContactSetup, x: np.ndarray, offset, state: ContactState, *,
     if tangent:
         I3 = np.eye(3)
         P = I3 - nu[:, :, None] * nu[:, None, :]
-        if flat:  # the terms below without their H parts (each of those is an exact zero on a plane)
-            dfN = -kap[:, None, None] * G[:, :, None] * G[:, None, :]
-            dp = -(kap * Gn)[:, None] * G
-            dtt = -kt[:, None, None] * P
-        else:
-            dfN = -kap[:, None, None] * G[:, :, None] * G[:, None, :] + pn[:, None, None] * H
-            dp = -(kap * Gn)[:, None] * G + pn[:, None] * np.einsum("nij,nj->ni", H, nu)
+        dfN = -kap[:, None, None] * G[:, :, None] * G[:, None, :]
+        dp = -(kap * Gn)[:, None] * G
+        Pt = P
+        if not flat:  # the curvature's parts (each an exact zero on a plane)
+            dfN = dfN + pn[:, None, None] * H
+            dp = dp + pn[:, None] * np.einsum("nij,nj->ni", H, nu)
             Dnu = np.einsum("nij,njk->nik", P, H) / Gn[:, None, None]
             rDnu = np.einsum("ni,nij->nj", r, Dnu)
-            dtt = -kt[:, None, None] * (P - nu[:, :, None] * rDnu[:, None, :] - nr[:, None, None] * Dnu)
+            Pt = P - nu[:, :, None] * rDnu[:, None, :] - nr[:, None, None] * Dnu
+        dtt = -kt[:, None, None] * Pt
         safe = np.where(tn > 0, tn, 1.0)
         dts = c.mu_kinetic * (d[:, :, None] * dp[:, None, :]
                               + (p / safe)[:, None, None] * np.einsum(
