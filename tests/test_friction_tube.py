@@ -228,6 +228,20 @@ def test_a_predicted_traces_peaks_are_the_simulators_slip_events():
     assert (lab["peaks_up"], lab["peaks_down"]) == (0.0, 0.0)  # the measurement's threshold sees none
 
 
+@pytest.mark.slow
+def test_a_drag_sampled_at_its_increment_reduces_as_the_drag(runs):
+    """``sample_mm`` equal to the drag's increment records the drag's own rows (tests/test_friction_sampling.py
+    for a coarser logger)."""
+    import dataclasses
+
+    pred = runs["AP"]
+    every = reduce_prediction(pred).to_dict()
+    sampled = reduce_prediction(dataclasses.replace(pred, setup=pred.setup.with_(sample_mm=1 / pred.setup.per_mm)))
+    sampled = sampled.to_dict()
+    for key in ("up_mean_N", "down_mean_N", "anisotropy", "peaks_up", "peaks_down"):
+        assert sampled[key] == pytest.approx(every[key], rel=1e-6), key
+
+
 @pytest.fixture(scope="module")
 def frictionless_rough():
     """The 3 × 4 AP on the default rough foam without friction, at 4 and 8 increments per mm."""

@@ -8,13 +8,14 @@
                          [--foam linear|crushable|CURVE.csv] [--foam-plateau 0.03] [--foam-shear G]
                          [--roughness 0.15] [--correlation 1.0] [--seed 0] [--increments-per-mm 8]
                          [--subdivisions S]
-                         [--csv DIR] [--png F] [--json]
+                         [--csv DIR] [--sample-mm MM] [--png F] [--json]
     kiriskin friction AN --strip [--json]          # the fast periodic-strip predictor instead
     kiriskin friction AN AP [TABLE.csv ...] --strip --ensemble N [--unknowns FILE.toml] [--seed S]
                          [--workers K] [--scheduler ADDR] [--json] [--csv FILE] [--png FILE]
 
 The tube run writes its force–displacement trace in the lab layout (one CSV per cycle) into
-``--csv DIR``, so ``kiriskin lab friction DIR`` reduces the prediction as it reduces a test.
+``--csv DIR``, so ``kiriskin lab friction DIR`` reduces the prediction as it reduces a test;
+``--sample-mm MM`` records it at a test's data interval instead of at every increment.
 
 ``--strip --ensemble N`` runs the strip for ``N`` samples of the unmeasured contact parameters
 (:mod:`kiriskin.friction.ensemble`: the ranges of ``--unknowns FILE.toml`` over the defaults) and
@@ -117,6 +118,10 @@ def register(sub) -> None:
     p.add_argument("--csv", default=None, metavar="PATH",
                    help="tube: write the trace, one lab CSV per cycle, into this folder; --strip --ensemble: a CSV "
                         "file, one row per sample and design")
+    p.add_argument("--sample-mm", type=float, default=None, metavar="MM",
+                   help="tube: the test's data interval in drive travel, mm (speed / data rate: 0.1 at 1 mm/s and "
+                        "10 Hz): the trace is recorded and reduced at it, so its peaks are those a test logging at "
+                        "that rate counts (default: every drag increment; docs/friction.md)")
     p.add_argument("--png", default=None,
                    help="tube: figure of both strokes with the skin at a stick and a slip; --strip --ensemble: the "
                         "anisotropy's distribution per design")
@@ -159,7 +164,7 @@ TUBE_ONLY = (("--gap", "gap_mm"), ("--facing", "facing"), ("--stroke", "stroke_m
              ("--check-mirror", "check_mirror"),
              ("--roughness", "roughness_rms"), ("--correlation", "roughness_correlation"), ("--seed", "seed"),
              ("--increments-per-mm", "increments_per_mm"), ("--csv", "csv"), ("--png", "png"),
-             ("--foam-shear", "foam_shear"))
+             ("--foam-shear", "foam_shear"), ("--sample-mm", "sample_mm"))
 #: Options of the strip only.
 STRIP_ONLY = (("--indentation", "indentation"),)
 #: Tube options that the strip's ensemble takes for its own (the ensemble's seed, CSV and figure).
@@ -226,7 +231,8 @@ def run(args) -> int:
     given = {k: getattr(args, k) for k in ("open_mm", "mu", "mu_kinetic", "foam_modulus", "foam_thickness", "gap_mm",
                                            "facing", "stroke_mm", "cycles", "first", "kinetic_persists",
                                            "roughness_rms", "roughness_correlation", "seed", "increments_per_mm",
-                                           "foam", "foam_plateau", "foam_shear", "rod_stiffness", "subdivisions")}
+                                           "foam", "foam_plateau", "foam_shear", "rod_stiffness", "subdivisions",
+                                           "sample_mm")}
     if args.ensemble is not None:
         given.pop("seed")  # the ensemble's
     if not args.strip and args.tip_subdivisions is not None:  # the strip's tips are StripSetup's
@@ -322,6 +328,9 @@ def _run_one(args, design, setup) -> int:
     print(f"  up   mean {out['up_mean_N']:.4g} N, slip events {out['slip_events_up']}")
     print(f"  down mean {out['down_mean_N']:.4g} N, slip events {out['slip_events_down']}")
     print(f"  anisotropy |down|/|up| = {out['anisotropy']:.4g}; mean normal force {out['normal_N_mean']:.4g} N")
+    if setup.sample_mm is not None:
+        print(f"  trace sampled every {setup.sample_mm:g} mm of travel: peaks up {out['peaks_up']}, "
+              f"down {out['peaks_down']}")
     for k, v in out["touch_share"].items():
         print(f"  {k}: normal force on " + ", ".join(f"{n} {s:.0%}" for n, s in v.items()))
     if args.check_mirror:

@@ -174,7 +174,10 @@ class DragSetup:
     (:class:`~kiriskin.sim.contact.Contact`'s ``subdivisions``: faces and edges meet the foam between nodes);
     ``tip_subdivisions`` the tube's finer lattice on the parts of its facets the foam can reach (within
     :data:`TIP_MARGIN_MM` and the roughness's reach of the foam's plane in the opened tube; ``None``: none;
-    the strip's is ``StripSetup.reach_subdivisions``).
+    the strip's is ``StripSetup.reach_subdivisions``); ``sample_mm`` the test's data interval in drive
+    travel (the logger's sample period times ``rate_mm_s``: 0.1 mm at 10 Hz and 1 mm/s): the predicted
+    trace is recorded at it, as instantaneous samples of the drag, and so reduced (its peaks are what a
+    test logging at that rate counts; :mod:`kiriskin.friction.trace`); ``None``: every drag increment.
     """
 
     open_mm: float = OPEN_MM
@@ -200,6 +203,7 @@ class DragSetup:
     rod_stiffness: float | None = None
     subdivisions: int = SUBDIVISIONS
     tip_subdivisions: int | None = None
+    sample_mm: float | None = None
 
     def __post_init__(self) -> None:
         _positive("open_mm", self.open_mm, allow_zero=True)
@@ -244,6 +248,13 @@ class DragSetup:
 
         check_subdivisions("subdivisions", self.subdivisions, note=" (contact points per facet edge)")
         check_subdivisions("tip_subdivisions", self.tip_subdivisions, optional=True)
+        if self.sample_mm is not None:
+            _positive("sample_mm", self.sample_mm)
+            step = 1.0 / self.per_mm
+            if self.sample_mm < step * (1.0 - 1e-9):
+                raise bad_value("sample_mm", f">= the drag's increment 1/increments_per_mm = {step:g} mm (finer "
+                                "samples would only interpolate between increments): sample less often or give more "
+                                "increments per mm", self.sample_mm)
         if self.tip_subdivisions is not None and self.subdivisions == 1:
             raise bad_value("tip_subdivisions", "None with subdivisions 1 (node contact has no tips)",
                             self.tip_subdivisions)
@@ -260,6 +271,13 @@ class DragSetup:
     def stroke_increments(self) -> int:
         """Drag increments of one stroke (the stroke times the increments per mm, at least 1)."""
         return max(1, int(round(self.stroke_mm * self.per_mm)))
+
+    @property
+    def stroke_samples(self) -> int:
+        """Samples of one stroke in the predicted trace: its increments, or the stroke over ``sample_mm``."""
+        if self.sample_mm is None:
+            return self.stroke_increments
+        return max(1, int(np.floor(self.stroke_mm / self.sample_mm + 1e-9)))
 
     @property
     def mu_k(self) -> float:

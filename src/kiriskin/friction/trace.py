@@ -7,6 +7,12 @@ lines); its metadata (the first note says PREDICTED) go to a sidecar ``<stem>.me
 and reduces them with :func:`kiriskin.lab.friction.analyse_friction` — the very code path of
 ``kiriskin lab friction`` on a measurement, so prediction and test are reduced identically.
 Each cycle is one trial, so the anisotropy's uncertainty is its scatter over cycles.
+
+The trace has a row per drag increment, or, with ``DragSetup.sample_mm``, a row every ``sample_mm`` of
+drive travel: the instantaneous values of the drag at the instants a test's logger would sample them
+(linear between increments, no anti-alias filter), so that the reduction counts the peaks a test
+logging at that rate would see. A fall and the reload after it within one sample interval are not one
+peak of a sampled trace (see docs/friction.md, *The test's data rate*).
 """
 
 from __future__ import annotations
@@ -47,14 +53,19 @@ def check_reducible(setup) -> None:
     from kiriskin.errors import bad_value
     from kiriskin.lab.friction import DEFAULT_STEADY
 
-    n = setup.stroke_increments
+    n = setup.stroke_samples
     if _steady_samples(n) >= MIN_STEADY_SAMPLES:
         return
     need = next(k for k in range(n + 1, 10 * MIN_STEADY_SAMPLES + n) if _steady_samples(k) >= MIN_STEADY_SAMPLES)
     lo, hi = DEFAULT_STEADY
+    steady = f"(the reduction needs {MIN_STEADY_SAMPLES} samples in the steady {lo:.0%}-{hi:.0%} of a stroke)"
+    if setup.sample_mm is not None:
+        raise bad_value("--stroke / --sample-mm",
+                        f">= {need} samples per stroke {steady}: e.g. --stroke {need * setup.sample_mm:g} or "
+                        f"--sample-mm {setup.stroke_mm / need:g}".replace("%-", "-").replace("% ", " % "),
+                        f"{setup.stroke_mm:g} mm every {setup.sample_mm:g} mm = {n} samples")
     raise bad_value("--stroke x --increments-per-mm",
-                    f">= {need} drag increments per stroke (the reduction needs {MIN_STEADY_SAMPLES} samples in the "
-                    f"steady {lo:.0%}-{hi:.0%} of a stroke): e.g. --stroke {need / setup.per_mm:g} or "
+                    f">= {need} drag increments per stroke {steady}: e.g. --stroke {need / setup.per_mm:g} or "
                     f"--increments-per-mm {need / setup.stroke_mm:g}".replace("%-", "-").replace("% ", " % "),
                     f"{setup.stroke_mm:g} mm x {setup.per_mm:g}/mm = {n} increments")
 
@@ -64,13 +75,20 @@ BANNER = "PREDICTED by kiriskin friction (bar-and-hinge tube with frictional con
 
 
 def trace_rows(pred: TubePrediction, cycle: int) -> np.ndarray:
-    """``(time_s, displacement_mm, force_N)`` rows of one cycle (the time restarts at 0)."""
+    """``(time_s, displacement_mm, force_N)`` rows of one cycle (the time restarts at 0): one per drag
+    increment, or, with ``sample_mm``, one every ``sample_mm / rate_mm_s`` seconds (the module docstring)."""
     sel = pred.cycle == cycle
     if not np.any(sel):
         raise ValueError(f"cycle {cycle} not in the prediction (cycles 0..{int(pred.cycle.max())})")
-    t = pred.time_s[sel]
-    d = pred.displacement_mm[sel]
-    return np.column_stack([t - t[0], d - d[0], pred.force_N[sel]])
+    t = pred.time_s[sel] - pred.time_s[sel][0]
+    d = pred.displacement_mm[sel] - pred.displacement_mm[sel][0]
+    F = pred.force_N[sel]
+    sample = pred.setup.sample_mm
+    if sample is None:
+        return np.column_stack([t, d, F])
+    dt = sample / pred.setup.rate_mm_s
+    ts = dt * np.arange(int(np.floor(t[-1] / dt + 1e-9)) + 1)
+    return np.column_stack([ts, np.interp(ts, t, d), np.interp(ts, t, F)])
 
 
 def write_traces(pred: TubePrediction, folder: str | Path, *, stem: str = "Predicted") -> list[Path]:
@@ -87,7 +105,8 @@ def write_traces(pred: TubePrediction, folder: str | Path, *, stem: str = "Predi
                 "open_mm": f"{pred.open_mm:.4f}", "mu": f"{s.mu:g}", "mu_kinetic": f"{s.mu_k:g}",
                 "foam": s.foundation().describe(),
                 "roughness": f"rms {s.roughness_rms:g} mm, correlation {s.roughness_correlation:g} mm, "
-                             f"seed {s.seed}"}
+                             f"seed {s.seed}",
+                "sampled": "every drag increment" if s.sample_mm is None else f"every {s.sample_mm:g} mm of travel"}
         with atomic_open(path, "w", newline="") as fh:
             fh.write("time_s,displacement_mm,force_N\n")
             for t, d, f in rows:
@@ -137,6 +156,7 @@ def summary(pred: TubePrediction, reduced) -> dict:
         "normal_N_mean": f(float(np.mean(pred.normal_N))) if len(pred.normal_N) else None,
         "gap_mm": f(pred.gap_mm), "mu": f(pred.setup.mu), "mu_kinetic": f(pred.setup.mu_k),
         "open_mm": f(pred.open_mm), "opened": pred.opened, "cycles": int(pred.cycle.max()) + 1,
+        "sample_mm": pred.setup.sample_mm,
         "peaks_up": d["peaks_up"], "peaks_down": d["peaks_down"],
         "snaps": len(pred.jumps), "popped_down": 0 if pred.popped_down is None else int(len(pred.popped_down)),
         "touch_share": {k: dict(zip(("panels", "1", "2", "3", "4"), [round(x, 4) for x in v]))
