@@ -242,6 +242,26 @@ def test_a_drag_sampled_at_its_increment_reduces_as_the_drag(runs):
         assert sampled[key] == pytest.approx(every[key], rel=1e-6), key
 
 
+def test_a_drag_that_stopped_before_its_down_stroke_says_so_when_it_cannot_be_reduced():
+    """The 5 x 4 AP drag at 128 increments per mm stopped a few increments into its down stroke; the CLI
+    said only that the trace had no down stroke."""
+    import dataclasses
+
+    from kiriskin.errors import AnalysisError
+
+    pred = _sawtooth_prediction(0.03)
+    keep = np.flatnonzero(pred.direction > 0)[-1] + 3  # three increments past the reversal
+    cut = {k: getattr(pred, k)[:keep] for k in ("time_s", "displacement_mm", "force_N", "normal_N", "direction",
+                                                 "cycle", "friction_N")}
+    stopped = dataclasses.replace(pred, message="stopped in step 2: dynamic crossing did not settle", **cut)
+    with pytest.raises(AnalysisError, match=r"AP stopped after 123 drag increments \(stopped in step 2: dynamic "
+                                            r"crossing did not settle\), so its trace cannot be reduced: .*no down"):
+        reduce_prediction(stopped)
+    with pytest.raises(AnalysisError, match="no down") as e:
+        reduce_prediction(dataclasses.replace(stopped, message=""))
+    assert "stopped after" not in str(e.value)
+
+
 @pytest.fixture(scope="module")
 def frictionless_rough():
     """The 3 × 4 AP on the default rough foam without friction, at 4 and 8 increments per mm."""

@@ -126,6 +126,7 @@ def reduce_prediction(pred: TubePrediction, folder: str | Path | None = None, **
     fall of the rod force of at least the simulator's own slip-event drop
     (:func:`kiriskin.sim.contact.driver.slip_threshold`: 1 % of the largest force), so the reduction's
     peaks and the simulator's slip events count the same falls."""
+    from kiriskin.errors import AnalysisError
     from kiriskin.lab.friction import analyse_friction
     from kiriskin.lab.readers import read_trace
     from kiriskin.sim.contact.driver import slip_threshold
@@ -135,7 +136,14 @@ def reduce_prediction(pred: TubePrediction, folder: str | Path | None = None, **
     def run(where: Path):
         paths = write_traces(pred, where)
         traces = [read_trace(p) for p in paths]
-        return analyse_friction(traces, name=pred.design.name or "design", **kwargs)
+        try:
+            return analyse_friction(traces, name=pred.design.name or "design", **kwargs)
+        except AnalysisError as e:
+            if not pred.message:
+                raise
+            raise AnalysisError(f"the predicted drag of {pred.design.name or pred.design.label()} stopped after "
+                                f"{len(pred.force_N)} drag increments ({pred.message}), so its trace cannot be "
+                                f"reduced: {e}") from None
 
     if folder is not None:
         return run(Path(folder))
