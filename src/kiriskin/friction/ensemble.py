@@ -262,10 +262,10 @@ def setup_of(base: StripSetup, params: dict[str, float]) -> StripSetup:
     return base.with_(drag=drag, indentation_mm=params["indentation_mm"])
 
 
-def _run_sample(designs: tuple[Design, ...], setup: StripSetup, preset: Preset, batch: int, index: int):
+def _run_sample(designs: tuple[Design, ...], setup: StripSetup, preset: Preset, batch: int):
     from kiriskin.friction.strip import predict_strip
 
-    return index, predict_strip(designs, setup, preset=preset, batch=batch)
+    return predict_strip(designs, setup, preset=preset, batch=batch)
 
 
 #: Per-sample arrays of :class:`EnsembleResult`, from the :class:`~kiriskin.friction.strip.StripResult` of each sample.
@@ -441,7 +441,7 @@ def predict_ensemble(designs: Sequence[Design], unknowns: Unknowns = Unknowns(),
     Dask ``LocalCluster`` of ``workers`` processes started for the ensemble). ``progress``
     is called with the number of samples done after each one.
     """
-    from kiriskin.maps.store import local_scheduler, run_tasks
+    from kiriskin.maps.store import run_indexed
 
     designs = tuple(designs)
     if not designs:
@@ -453,18 +453,8 @@ def predict_ensemble(designs: Sequence[Design], unknowns: Unknowns = Unknowns(),
     samples = sample(unknowns, n, seed)
     setups = [setup_of(base, samples.params(i)) for i in range(len(samples))]  # every sample checked before any run
 
-    def task(index: int, client=None):
-        if client is None:
-            return _run_sample(designs, setups[index], preset, batch, index)
-        return client.submit(_run_sample, designs, setups[index], preset, batch, index, pure=False)
-
-    results = {}
-    with local_scheduler(scheduler, int(workers)) as sched:
-        for index, r in run_tasks(task, range(len(samples)), scheduler=sched, workers=int(workers)):
-            results[index] = r
-            if progress is not None:
-                progress(len(results))
-    per = [results[i] for i in range(len(samples))]
+    per = run_indexed(lambda i: _run_sample(designs, setups[i], preset, batch), len(samples), scheduler=scheduler,
+                      workers=int(workers), on_result=None if progress is None else (lambda i, r, done: progress(done)))
     arrays = {k: np.array([getattr(r, k) for r in per]) for k in ARRAYS}
     warnings = tuple(f"sample {i}: {w}" for i, r in enumerate(per) for w in r.warnings)
     return EnsembleResult(designs, unknowns, base, samples, warnings=warnings, **arrays)

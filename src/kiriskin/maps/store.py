@@ -549,6 +549,31 @@ def run_tasks(fn: Callable, indices: Iterable[int], *, scheduler=None, workers: 
             client.close()
 
 
+def _indexed(fn: Callable, index: int) -> tuple:
+    return index, fn(index)
+
+
+def run_indexed(fn: Callable[[int], object], n: int, *, scheduler=None, workers: int = 1,
+                on_result: Callable[[int, object, int], None] | None = None) -> list:
+    """``[fn(0), …, fn(n - 1)]`` on the maps' executor: ``workers`` local threads (1: serial), or a Dask
+    ``scheduler`` (an address or a client, as :func:`run_tasks` takes; ``"local"``: a LocalCluster of
+    ``workers`` processes for the call, :func:`local_scheduler`), where ``fn`` goes to the workers
+    pickled. ``on_result(i, result, done)`` (``done`` the count finished so far) is called as each finishes: in index order on threads, in
+    completion order on Dask (the tube and strip ensembles, the foams of a drag)."""
+    def task(index: int, client=None):
+        if client is None:
+            return _indexed(fn, index)
+        return client.submit(_indexed, fn, index, pure=False)
+
+    out = {}
+    with local_scheduler(scheduler, int(workers)) as sched:
+        for index, result in run_tasks(task, range(int(n)), scheduler=sched, workers=int(workers)):
+            out[index] = result
+            if on_result is not None:
+                on_result(index, result, len(out))
+    return [out[i] for i in range(int(n))]
+
+
 def run(study: Study, store: str | Path | None = None, *, scheduler=None, workers: int | None = None,
         block_points: int | None = None, progress: bool | None = None,
         on_block: Callable[[int], None] | None = None, wait: bool = False):

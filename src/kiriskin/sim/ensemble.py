@@ -142,10 +142,6 @@ def run_one(spec: EnsembleSpec, run: int) -> EnsembleRun:
                        time.perf_counter() - t0, r.obs.tip_heights[-1].copy())
 
 
-def _indexed_run(spec: EnsembleSpec, run: int) -> tuple[int, EnsembleRun]:
-    return run, run_one(spec, run)
-
-
 def run_ensemble(spec: EnsembleSpec, *, scheduler=None, workers: int | None = None,
                  on_run: Callable[[EnsembleRun], None] | None = None) -> tuple[EnsembleRun, ...]:
     """Run every run of ``spec`` on the maps' executor; the runs in run order.
@@ -160,22 +156,14 @@ def run_ensemble(spec: EnsembleSpec, *, scheduler=None, workers: int | None = No
     """
     import os
 
-    from kiriskin.maps.store import local_scheduler, run_tasks
+    from functools import partial
+
+    from kiriskin.maps.store import run_indexed
 
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     require_counts(workers=workers)
-    def task(index: int, client=None):
-        if client is None:
-            return _indexed_run(spec, index)
-        return client.submit(_indexed_run, spec, index, pure=False)
-
-    out: dict[int, EnsembleRun] = {}
-    with local_scheduler(scheduler, workers) as sched:
-        for index, run in run_tasks(task, range(spec.n_runs), scheduler=sched, workers=workers):
-            out[index] = run
-            if on_run is not None:
-                on_run(run)
-    return tuple(out[i] for i in range(spec.n_runs))
+    return tuple(run_indexed(partial(run_one, spec), spec.n_runs, scheduler=scheduler, workers=workers,
+                             on_result=None if on_run is None else (lambda i, run, done: on_run(run))))
 
 
 @dataclass(frozen=True)
