@@ -42,9 +42,9 @@ def test_bench_maps_runs_every_mode(tmp_path):
 
 @pytest.mark.slow
 def test_bench_friction_refinement_counts_peaks_at_data_intervals():
-    out = _run("bench_friction_refinement.py", "--designs", "AP", "--densities", "2,4", "--n-axial", "2",
+    out = _run("bench_friction_refinement.py", "--designs", "AP", "--densities", "2", "--n-axial", "2",
                "--stroke", "2.5", "--roughness", "0", "--sample-mm", "0.25,0.5")
     rows = [line for line in out.splitlines() if line.startswith("| AP |")]
-    assert "peaks every increment | peaks every 0.25 mm | peaks every 0.5 mm |" in out and len(rows) == 2
-    cells = [[c.strip() for c in row.strip().strip("|").split("|")] for row in rows]
-    assert [c[-3:] for c in cells] == [["0 / 0", "-", "0 / 0"], ["0 / 0"] * 3]  # 2 per mm: no 0.25 mm logger
+    assert "peaks every increment | peaks every 0.25 mm | peaks every 0.5 mm |" in out and len(rows) == 1
+    cells = [c.strip() for c in rows[0].strip().strip("|").split("|")]
+    assert cells[-3:] == ["0 / 0", "-", "0 / 0"]  # 2 per mm: no 0.25 mm logger

@@ -9,6 +9,7 @@
                          [--roughness 0.15] [--correlation 1.0] [--seed 0] [--increments-per-mm 8]
                          [--subdivisions S]
                          [--csv DIR] [--sample-mm MM] [--png F] [--json]
+    kiriskin friction AP --seeds 0-3 [--workers K | --scheduler ADDR] [--json] [--csv DIR]   # four foams
     kiriskin friction AN --strip [--json]          # the fast periodic-strip predictor instead
     kiriskin friction AN AP [TABLE.csv ...] --strip --ensemble N [--unknowns FILE.toml] [--seed S]
                          [--workers K] [--scheduler ADDR] [--json] [--csv FILE] [--png FILE]
@@ -89,6 +90,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=None,
                    help="tube: seed of the random profile (default 0); --strip --ensemble: the ensemble's seed "
                         "(default 0)")
+    p.add_argument("--seeds", default=None, metavar="LIST",
+                   help="tube: drag on each of these realisations of the foam (0,1,2 or 0-3; --workers, --scheduler "
+                        "run them at once) and report the anisotropy's spread over them (docs/friction.md)")
     p.add_argument("--increments-per-mm", type=float, default=None,
                    help="drag increments per mm (default: 8 per correlation length of the foam, at least 8)")
     p.add_argument("--subdivisions", type=int, default=None, metavar="S",
@@ -164,7 +168,7 @@ TUBE_ONLY = (("--gap", "gap_mm"), ("--facing", "facing"), ("--stroke", "stroke_m
              ("--check-mirror", "check_mirror"),
              ("--roughness", "roughness_rms"), ("--correlation", "roughness_correlation"), ("--seed", "seed"),
              ("--increments-per-mm", "increments_per_mm"), ("--csv", "csv"), ("--png", "png"),
-             ("--foam-shear", "foam_shear"), ("--sample-mm", "sample_mm"))
+             ("--foam-shear", "foam_shear"), ("--sample-mm", "sample_mm"), ("--seeds", "seeds"))
 #: Options of the strip only.
 STRIP_ONLY = (("--indentation", "indentation"),)
 #: Tube options that the strip's ensemble takes for its own (the ensemble's seed, CSV and figure).
@@ -180,10 +184,21 @@ def _refuse_ineffective(args) -> None:
     if args.ensemble is not None and not args.strip:
         raise DesignError(f"--ensemble applies to --strip only (the fast predictor, run once per sample), not to the "
                           f"tube's drag: add --strip (got --ensemble {args.ensemble})")
+    if args.seeds is not None:
+        clash = [flag for flag, dest in (("--seed", "seed"), ("--png", "png"), ("--unknowns", "unknowns"))
+                 if getattr(args, dest) is not None] + (["--check-mirror"] if args.check_mirror else [])
+        if clash:
+            raise DesignError(f"{', '.join(clash)} do not go with --seeds (a drag on each of several foams): drop them "
+                              f"or drop --seeds")
+        if args.roughness_rms is not None and args.roughness_rms == 0:
+            raise DesignError("--seeds needs a rough foam: with --roughness 0 the foam is flat and every seed is the "
+                              "same drag")
     if args.ensemble is None:
-        given = [flag for flag, dest in ENSEMBLE_ONLY if getattr(args, dest) is not None]
+        given = [flag for flag, dest in ENSEMBLE_ONLY if getattr(args, dest) is not None
+                 and not (args.seeds is not None and flag in ("--workers", "--scheduler"))]
         if given:
-            raise DesignError(f"{', '.join(given)} belong to an ensemble: give --strip --ensemble N with them")
+            raise DesignError(f"{', '.join(given)} belong to an ensemble: give --strip --ensemble N (or, for "
+                              f"--workers and --scheduler, the tube's --seeds) with them")
     elif args.ensemble < 1:
         raise bad_value("--ensemble", "an integer >= 1 (samples)", args.ensemble)
     elif args.mu_kinetic is not None and args.mu is None:
@@ -249,6 +264,8 @@ def run(args) -> int:
     from kiriskin.friction.trace import check_reducible
 
     check_reducible(setup)  # before any run: strokes long enough in increments for the reduction
+    if args.seeds is not None:
+        return _run_realisations(args, designs, setup)
     rc = 0
     for design in designs:
         rc = max(rc, _run_one(args, design, setup))
@@ -353,6 +370,26 @@ def _strip_options(args, *, ensemble: bool = False) -> dict:
     if args.indentation is not None and not ensemble:
         kw["indentation_mm"] = args.indentation
     return kw
+
+
+def _run_realisations(args, designs, setup) -> int:
+    """``--seeds``: each design's drag on each realisation of the foam (friction.realisations)."""
+    from kiriskin.friction.realisations import parse_seeds, predict_realisations, table
+
+    seeds = parse_seeds(args.seeds)
+    for design in designs:
+        tick, close = _progress(args, f"{design.label()} ({len(seeds)} foams)")
+        try:
+            r = predict_realisations(_tube_specimen(args, design), setup, seeds, model=_preset(args).model,
+                                     workers=args.workers or 1, scheduler=args.scheduler, csv=args.csv,
+                                     progress=None if tick is None else (lambda k: tick(k / len(seeds))))
+        finally:
+            close()
+        for s, why in r.stopped.items():
+            print(f"kiriskin friction: warning: {r.design}: the drag on foam {s} did not complete: {why}",
+                  file=sys.stderr)
+        print(json.dumps(r.to_dict()) if args.json else table(r))
+    return 0
 
 
 def _run_strip(args, designs, setup) -> int:
