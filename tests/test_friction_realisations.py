@@ -23,6 +23,10 @@ def test_seeds_are_read_as_lists_and_ranges_and_bad_ones_are_named():
     for bad in ("0", "1,1", "3-1", "a-b", "-1,2", "0,,1"):
         with pytest.raises(KiriskinError, match="--seeds"):
             parse_seeds(bad)
+    for huge in ("0-99999999999999999999,1", "0-1000"):
+        with pytest.raises(KiriskinError, match="--seeds must satisfy at most 1000 seeds"):
+            parse_seeds(huge)
+    assert len(parse_seeds("0-999")) == 1000
 
 
 def _cli(*args):

@@ -75,6 +75,8 @@ def test_a_sample_finer_than_the_increment_or_too_few_samples_per_stroke_is_refu
         DragSetup(sample_mm=0.1)
     with pytest.raises(KiriskinError, match="sample_mm"):
         DragSetup(sample_mm=-1.0)
+    with pytest.raises(KiriskinError, match=r"sample_mm must satisfy <= the stroke, 30 mm"):
+        DragSetup(sample_mm=1e308)
     with pytest.raises(KiriskinError, match=r"--stroke / --sample-mm .* 5 samples per stroke.*4 samples"):
         check_reducible(DragSetup(stroke_mm=1.0, sample_mm=0.25))
     check_reducible(DragSetup(stroke_mm=1.25, sample_mm=0.25))

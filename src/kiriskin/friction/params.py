@@ -250,6 +250,9 @@ class DragSetup:
         check_subdivisions("tip_subdivisions", self.tip_subdivisions, optional=True)
         if self.sample_mm is not None:
             _positive("sample_mm", self.sample_mm)
+            if self.sample_mm > self.stroke_mm:
+                raise bad_value("sample_mm", f"<= the stroke, {self.stroke_mm:g} mm (one sample or none per stroke)",
+                                self.sample_mm)
             step = 1.0 / self.per_mm
             if self.sample_mm < step * (1.0 - 1e-9):
                 raise bad_value("sample_mm", f">= the drag's increment 1/increments_per_mm = {step:g} mm (finer "

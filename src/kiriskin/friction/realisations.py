@@ -27,6 +27,19 @@ import numpy as np
 
 from kiriskin.errors import bad_value, require_counts
 
+#: The most foams one call drags (each drag of the paper's tube takes minutes).
+MAX_SEEDS: int = 1000
+
+
+def _check_seeds(name: str, seeds: Sequence[int], value, note: str = "") -> tuple[int, ...]:
+    """``seeds`` as a tuple if there are at least two, distinct and >= 0; else the error naming ``name``."""
+    seeds = tuple(int(s) for s in seeds)
+    if len(seeds) < 2 or len(set(seeds)) != len(seeds) or min(seeds) < 0:
+        raise bad_value(name, "at least two distinct seeds >= 0" + note, value)
+    if len(seeds) > MAX_SEEDS:
+        raise bad_value(name, f"at most {MAX_SEEDS} seeds", value)
+    return seeds
+
 
 def parse_seeds(text: str) -> tuple[int, ...]:
     """Seeds from ``"0,1,2"`` or ``"0-3"`` (inclusive) or a mix (``"0-2,7"``); at least two, distinct.
@@ -34,23 +47,21 @@ def parse_seeds(text: str) -> tuple[int, ...]:
     >>> parse_seeds("0-3"), parse_seeds("5,1-2")
     ((0, 1, 2, 3), (5, 1, 2))
     """
-    seeds: list[int] = []
+    spans: list[tuple[int, int]] = []  # (first, last) of each part
     try:
         for part in str(text).split(","):
             part = part.strip()
-            if "-" in part[1:]:
-                lo, hi = (int(v) for v in part.split("-", 1))
-                if hi < lo:
-                    raise ValueError(part)
-                seeds += range(lo, hi + 1)
-            else:
-                seeds.append(int(part))
+            lo, hi = (int(v) for v in part.split("-", 1)) if "-" in part[1:] else (int(part),) * 2
+            if hi < lo:
+                raise ValueError(part)
+            spans.append((lo, hi))
     except ValueError:
         raise bad_value("--seeds", "comma-separated seeds or ranges (0,1,2 or 0-3), each an integer >= 0",
                         text) from None
-    if min(seeds) < 0 or len(set(seeds)) != len(seeds) or len(seeds) < 2:
-        raise bad_value("--seeds", "at least two distinct seeds >= 0 (one seed is --seed)", text)
-    return tuple(seeds)
+    if sum(hi - lo + 1 for lo, hi in spans) > MAX_SEEDS:  # before a range is spelled out
+        raise bad_value("--seeds", f"at most {MAX_SEEDS} seeds", text)
+    seeds = [s for lo, hi in spans for s in range(lo, hi + 1)]
+    return _check_seeds("--seeds", seeds, text, " (one seed is --seed)")
 
 
 @dataclass(frozen=True)
@@ -83,7 +94,7 @@ class Realisations:
         }
 
 
-def _drag(specimen, setup, model, seed: int, csv: str | None):
+def _drag(specimen, setup, model, seed: int, csv: str | Path | None):
     """``(seed, summary or None, reason or None)`` of one drag on foam ``seed``."""
     from kiriskin.errors import KiriskinError
     from kiriskin.friction.backend import predict
@@ -111,14 +122,11 @@ def predict_realisations(specimen, setup, seeds: Sequence[int], *, model=None, w
     """
     from kiriskin.maps.store import run_indexed
 
-    seeds = tuple(int(s) for s in seeds)
-    if len(seeds) < 2 or len(set(seeds)) != len(seeds) or min(seeds) < 0:
-        raise bad_value("seeds", "at least two distinct seeds >= 0", seeds)
+    seeds = _check_seeds("seeds", seeds, seeds)
     if specimen.layout.kind != "tube":
         raise bad_value("specimen", "a tube (Tube(...)): the foam's realisations are the tube's drag; the "
                         "strip's foam is flat", specimen.layout)
     require_counts(workers=workers)
-    csv = None if csv is None else str(csv)
 
     done = run_indexed(lambda i: _drag(specimen, setup, model, seeds[i], csv), len(seeds), scheduler=scheduler,
                        workers=int(workers), on_result=None if progress is None else (lambda i, r, k: progress(k)))
@@ -136,7 +144,8 @@ def table(r: Realisations) -> str:
         if s in r.runs:
             o = r.runs[s]
             lines.append(f"  {s:4d}  {o['up_mean_N']:8.4f}  {o['down_mean_N']:8.4f}  {o['anisotropy']:10.4f}  "
-                         f"{o['slip_events_up']:>9d} / {o['slip_events_down']:<9d} {o['peaks_up']:g} / {o['peaks_down']:g}")
+                         f"{o['slip_events_up']:>9d} / {o['slip_events_down']:<9d} "
+                         f"{o['peaks_up']:g} / {o['peaks_down']:g}")
         else:
             lines.append(f"  {s:4d}  stopped: {r.stopped[s]}")
     d = r.to_dict()

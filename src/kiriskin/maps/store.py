@@ -558,8 +558,9 @@ def run_indexed(fn: Callable[[int], object], n: int, *, scheduler=None, workers:
     """``[fn(0), …, fn(n - 1)]`` on the maps' executor: ``workers`` local threads (1: serial), or a Dask
     ``scheduler`` (an address or a client, as :func:`run_tasks` takes; ``"local"``: a LocalCluster of
     ``workers`` processes for the call, :func:`local_scheduler`), where ``fn`` goes to the workers
-    pickled. ``on_result(i, result, done)`` (``done`` the count finished so far) is called as each finishes: in index order on threads, in
-    completion order on Dask (the tube and strip ensembles, the foams of a drag)."""
+    pickled. ``on_result(i, result, done)`` (``done``: how many have finished) is called as each
+    finishes: in index order on threads, in completion order on Dask (the tube and strip ensembles,
+    the foams of a drag)."""
     def task(index: int, client=None):
         if client is None:
             return _indexed(fn, index)
