@@ -504,3 +504,40 @@ def test_a_point_that_keeps_flipping_between_stick_and_slip_is_latched_onto_kine
     assert LATCH_RESTICKS == 2
     assert caught == [0, 0, 0, 1]
     assert state.sliding.tolist() == [True, False, False, True, False]
+
+
+def test_a_crossing_whose_moving_polish_fails_is_polished_with_the_points_at_rest(monkeypatch):
+    """The 5 × 4 AP drag's crossings creep on friction, and Newton from the creeping state, with the points
+    sliding, cycled between active sets at every polish until the crossing gave up after 200 periods
+    (docs/notes). Stand-in here: every static solve with a sliding point fails. Without
+    ``polish_at_rest`` the crossing cannot end; with it, the polish from rest lands on an equilibrium that
+    static friction holds (the spring's pull at most µs N, at rest)."""
+    import kiriskin.sim.contact.driver as drv
+    from kiriskin.sim.contact import Crossing
+    from kiriskin.sim.problem import SolverError
+
+    real = drv._solve_static
+    at_rest = []
+
+    def sliding_fails(sy, q, lam, zp, off, state, **kw):
+        if state is not None and state.sliding.any():
+            raise SolverError("stand-in: Newton cycles with the points sliding")
+        at_rest.append(True)
+        return real(sy, q, lam, zp, off, state, **kw)
+
+    m, bcs = block(vertical_ea=1e-3)
+    m = m.with_(bar_area=np.array([1.0, 1e-3]))
+    mus, muk = 0.4, 0.3
+    steps = [Step(increments=2), Step(move=[(1, "x", -12.0)], increments=12)]
+    contact = plane_contact(mus, muk, kinetic_persists=True)
+    monkeypatch.setattr(drv, "_solve_static", sliding_fails)
+    stuck = run_steps(m, bcs, steps, contact=contact, stepping=CONTACT.with_(max_cuts=2),
+                      inertia=Inertia(crossing=Crossing(polish_at_rest=False, max_periods=5.0)))
+    assert not stuck.completed and "stand-in" in stuck.message
+    h = run_steps(m, bcs, steps, contact=contact, stepping=CONTACT.with_(max_cuts=2),
+                  inertia=Inertia(crossing=Crossing(max_periods=5.0)))
+    assert h.completed, h.message
+    assert h.dynamic.any() and at_rest
+    F = -h.reaction(1, "x")
+    i = int(np.flatnonzero(h.dynamic)[0])
+    assert (2 * muk - mus) * N_LOAD * 0.999 <= F[i] <= mus * N_LOAD * (1 + 1e-9)

@@ -1318,11 +1318,8 @@ def _cross(sy, cur: _Cursor, target, cr: Crossing, Mr, *, tol, max_iter) -> _Cur
                 break
             if (cr.polish_every and (k + 1 - cr.ramp_steps) % cr.polish_every == 0
                     and ke <= cr.polish_ke * max(cur.ev.energy, 1e-300)):
-                st = _trial_state(cur)  # nearly at rest, creeping: try the equilibrium it creeps to
-                try:
-                    polished = (_solve_static(sy, cur.q, lam1, zp1, off1, st, tol=tol, max_iter=cr.polish_iter,
-                                              q_start=cur.q), st)
-                except SolverError:
+                polished = _polish(sy, cur, (lam1, zp1, off1), cr, tol=tol)
+                if polished is None:
                     continue
                 break
     else:
@@ -1343,6 +1340,23 @@ def _cross(sy, cur: _Cursor, target, cr: Crossing, Mr, *, tol, max_iter) -> _Cur
     cur.time = t0
     cur.ev_its, cur.ev_res = its + k + 1, res
     return cur
+
+
+def _polish(sy, cur: _Cursor, target, cr: Crossing, *, tol):
+    """Quasi-static Newton from a crossing's nearly resting state (:class:`Crossing`): first with the contact
+    points as they move (the equilibrium the skin creeps to), then, with ``cr.polish_at_rest``, with every
+    point at rest (static friction tests each one). ``((ev, its, res), state)`` of the first that converges,
+    or ``None``."""
+    lam1, zp1, off1 = target
+    states = [_trial_state(cur)]
+    if cr.polish_at_rest and cur.state is not None and cur.state.sliding.any():
+        states.append(_at_rest(_trial_state(cur)))
+    for st in states:
+        try:
+            return _solve_static(sy, cur.q, lam1, zp1, off1, st, tol=tol, max_iter=cr.polish_iter, q_start=cur.q), st
+        except SolverError as exc:
+            log.info("polish %s failed: %s", "with the points at rest" if st is not states[0] else "while moving", exc)
+    return None
 
 
 def _record(sy, hist: ContactHistory, cur: _Cursor, step, inc, its, res, dyn) -> None:

@@ -66,7 +66,11 @@ class Crossing:
     ``1/t``: so at the end of every ``polish_every`` steps after the ramp, once the kinetic energy
     is below ``polish_ke`` times the strain energy, quasi-static Newton (at most ``polish_iter``
     iterations) is tried from the moving state, and the crossing ends where it converges
-    (``polish_every = 0``: only at rest)."""
+    (``polish_every = 0``: only at rest). Where it does not — Newton cycles between the sliding points'
+    active sets, as with ``µs > µk`` a point may have no state — and ``polish_at_rest``, it is tried again
+    with every contact point at rest: the motion has all but stopped, and a point that has stopped sliding
+    is held by static friction again (the stick condition of Karnopp's friction model, *J. Dyn. Syst.
+    Meas. Control* 107, 1985), which tests each point afresh."""
 
     alpha: float = -0.1
     damping_ratio: float = 1.0
@@ -76,6 +80,7 @@ class Crossing:
     polish_every: int = 20
     polish_ke: float = 1e-5
     polish_iter: int = 20
+    polish_at_rest: bool = True
 
     def __post_init__(self) -> None:
         Dynamics(alpha=self.alpha)
