@@ -11,7 +11,7 @@ mean, sample SD (n − 1), range and the share with the up force the larger (ani
 A drag that stops (its ``message``) or whose trace cannot be reduced is listed under ``stopped``
 with its reason and left out of the statistics, never counted as a number.
 
-Drags go through the maps' executor (:func:`kiriskin.maps.store.run_tasks`): ``workers`` local
+Drags go through the maps' executor (:func:`kiriskin.maps.store.run_indexed`): ``workers`` local
 threads, or a Dask ``scheduler`` (``"local"``: a LocalCluster of ``workers`` processes). Each drag
 is minutes for the paper's tube; a seed's result does not depend on the executor or the order the
 drags finish.
@@ -95,7 +95,7 @@ class Realisations:
 
 
 def _drag(specimen, setup, model, seed: int, csv: str | Path | None):
-    """``(seed, summary or None, reason or None)`` of one drag on foam ``seed``."""
+    """``(summary or None, reason or None)`` of one drag on foam ``seed``."""
     from kiriskin.errors import KiriskinError
     from kiriskin.friction.backend import predict
     from kiriskin.friction.trace import reduce_prediction, summary
@@ -106,10 +106,10 @@ def _drag(specimen, setup, model, seed: int, csv: str | Path | None):
         folder = None if csv is None else Path(csv) / f"seed_{seed}"
         out = summary(pred, reduce_prediction(pred, folder))
     except KiriskinError as e:
-        return seed, None, str(e)
+        return None, str(e)
     if out["message"]:
-        return seed, None, out["message"]
-    return seed, out, None
+        return None, out["message"]
+    return out, None
 
 
 def predict_realisations(specimen, setup, seeds: Sequence[int], *, model=None, workers: int = 1, scheduler=None,
@@ -130,10 +130,10 @@ def predict_realisations(specimen, setup, seeds: Sequence[int], *, model=None, w
 
     done = run_indexed(lambda i: _drag(specimen, setup, model, seeds[i], csv), len(seeds), scheduler=scheduler,
                        workers=int(workers), on_result=None if progress is None else (lambda i, r, k: progress(k)))
-    runs = {s: out for s, out, _ in done if out is not None}
-    stopped = {s: why for s, out, why in done if out is None}
+    runs = {s: out for s, (out, _) in zip(seeds, done) if out is not None}  # run_indexed keeps the seeds' order
+    stopped = {s: why for s, (out, why) in zip(seeds, done) if out is None}
     name = specimen.design.name or specimen.design.label()
-    return Realisations(name, seeds, runs, {s: stopped[s] for s in seeds if s in stopped})
+    return Realisations(name, seeds, runs, stopped)
 
 
 def table(r: Realisations) -> str:
